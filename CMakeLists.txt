@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(maam VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MAAM_BUILD_TESTS "Build the test suite" ON)
+option(MAAM_BUILD_BENCH "Build the benchmarks" ON)
+option(MAAM_WERROR "Treat warnings in the project's own code as errors" ON)
+option(MAAM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+# Project-wide warning set, applied per target so third-party headers stay quiet.
+add_library(maam_warnings INTERFACE)
+target_compile_options(maam_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion $<$<BOOL:${MAAM_WERROR}>:-Werror>)
+if(MAAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the installed maam-plan looks for machine_profiles/ when no checkout is around.
+set(MAAM_DATA_DIR "${CMAKE_INSTALL_PREFIX}/share/maam" CACHE PATH "Installed data folder")
+
+add_subdirectory(planner)
+
+if(MAAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MAAM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+install(DIRECTORY machine_profiles/ DESTINATION share/maam/machine_profiles)

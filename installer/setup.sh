@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Sets up a fresh Debian 12 machine for maam and builds it; then runs the sample plan or the tests.
+#   installer/setup.sh run    install, build, plan the bundled sample (G-code + report in out/)
+#   installer/setup.sh test   install, build, run the whole test suite
+#   installer/setup.sh build  install and build only
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+mode="${1:-build}"
+build_dir="${MAAM_BUILD_DIR:-build}"
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libembree-dev libfcl-dev libccd-dev libqhull-dev libtinyobjloader-dev
+  nlohmann-json3-dev libvalijson-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -ne 0 ] && sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build_dir" --parallel "$(nproc)"
+
+case "$mode" in
+  build) ;;
+  run)
+    mkdir -p out
+    "$build_dir/maam-plan" --input "$build_dir/samples/dome/waypoint" --machine reference_platform_bc \
+      --output out/dome.gcode --report out/dome.report.json
+    echo "setup: wrote out/dome.gcode and out/dome.report.json"
+    ;;
+  test)
+    ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
+    ;;
+  *)
+    echo "usage: installer/setup.sh run|test|build" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,7 @@
+#include "maam/version.hpp"
+
+namespace maam {
+
+const char* version() { return MAAM_VERSION; }
+
+}  // namespace maam
