@@ -5,7 +5,8 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <cstring>
+#include <vector>
 #include <string_view>
 
 #include "maam/error.hpp"
@@ -36,9 +37,17 @@ bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
 //! The line without comments (';' to the end, '(...)' anywhere) and without a '*' checksum.
 std::string_view code_part(std::string_view s, std::string& scratch) {
-  const std::size_t semicolon = s.find_first_of(";*");
-  if (semicolon != std::string_view::npos) s = s.substr(0, semicolon);
-  if (s.find('(') == std::string_view::npos) return s;
+  // One pass: string_view::find_first_of would search the set once per character.
+  bool paren = false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == ';' || c == '*') {
+      s = s.substr(0, i);
+      break;
+    }
+    paren = paren || c == '(';
+  }
+  if (!paren) return s;
   scratch.clear();
   int depth = 0;
   for (char c : s) {
@@ -119,16 +128,33 @@ class Executor {
     tip_ = chain_.forward(q_, offset()).tip_mm;
   }
 
-  ExecutionStats run(std::string_view text) {
+  //! Reads in blocks and handles whole lines: no copy of the whole text is ever made.
+  ExecutionStats run(std::istream& in) {
+    std::vector<char> block(std::size_t(1) << 20);
+    std::size_t kept = 0;  // bytes of an unfinished line at the front of the block
     std::size_t line = 0;
-    std::size_t pos = 0;
     std::string scratch;
-    while (pos < text.size()) {
-      std::size_t eol = text.find('\n', pos);
-      if (eol == std::string_view::npos) eol = text.size();
-      ++line;
-      handle(code_part(text.substr(pos, eol - pos), scratch), line);
-      pos = eol + 1;
+    for (;;) {
+      if (kept == block.size()) block.resize(2 * block.size());  // a line longer than the block
+      in.read(block.data() + kept, std::streamsize(block.size() - kept));
+      const std::size_t filled = kept + std::size_t(in.gcount());
+      const bool done = filled == kept;
+      const std::string_view text(block.data(), filled);
+      std::size_t pos = 0;
+      for (;;) {
+        std::size_t eol = text.find('\n', pos);
+        if (eol == std::string_view::npos) {
+          if (!done) break;
+          if (pos == filled) break;
+          eol = filled;  // last line without a newline
+        }
+        ++line;
+        handle(code_part(text.substr(pos, eol - pos), scratch), line);
+        pos = eol + 1;
+      }
+      if (done) break;
+      kept = filled - pos;
+      std::memmove(block.data(), block.data() + pos, kept);
     }
     stats_.lines = line;
     return stats_;
@@ -302,11 +328,8 @@ class Executor {
 }  // namespace
 
 ExecutionStats execute_gcode(std::istream& in, const MachineProfile& profile, const ExecutionOptions& options) {
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = std::move(buffer).str();
   Executor executor(profile, options);
-  return executor.run(text);
+  return executor.run(in);
 }
 
 }  // namespace maam
