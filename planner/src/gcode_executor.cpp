@@ -206,6 +206,7 @@ class Executor {
       else if (g == 94.0) inverse_time_ = false;
       else if (g == 20.0) fail(line, "G20 inch units are not supported; write millimetres (G21)");
       else if (g == 92.0) set_position(w, line);
+      else if (g == 2.0 || g == 3.0) fail(line, "G2/G3 arcs are not supported; write G1 segments");
     }
     bool has_motion_words = w.has('E');
     for (int k = 0; k < 26; ++k) has_motion_words = has_motion_words || (w.present[std::size_t(k)] && axis_slot_[std::size_t(k)] >= 0);

@@ -225,6 +225,7 @@ TEST(GcodeExecutor, RejectsWhatItCannotModel) {
   EXPECT_NE(g91.find("G91"), std::string::npos) << g91;
   EXPECT_NE(message_of("G1 X1 F600\nT5\n", m).find("line 2"), std::string::npos);
   EXPECT_NE(message_of("G1 X1 E1 F0\n", m).find("line 1"), std::string::npos);
+  EXPECT_NE(message_of("G1 X1 F600\nG92 E0\nG2 X2 Y1 I1 F600\n", m).find("line 3"), std::string::npos);
   const MachineProfile g93 = reference_machine(Dialect::inverse_time);
   EXPECT_NE(message_of("G93\nG1 X1 E1\n", g93).find("line 2"), std::string::npos);
 }
