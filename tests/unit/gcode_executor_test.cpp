@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -294,12 +294,13 @@ TEST(GcodeExecutor, ReadsManyLinesQuickly) {
     gcode.append(line, std::size_t(n));
   }
   std::istringstream in(gcode);
-  const auto t0 = std::chrono::steady_clock::now();
+  // Processor time, not wall time: other builds share this machine.
+  const std::clock_t t0 = std::clock();
   const ExecutionStats s = execute_gcode(in, m);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("re-read %zu lines in %.3f s\n", s.lines, seconds);
+  const double seconds = double(std::clock() - t0) / CLOCKS_PER_SEC;
+  std::printf("re-read %zu lines in %.3f s of CPU\n", s.lines, seconds);
   EXPECT_EQ(s.extruding_segments, 300000u);
-  // Budget 0.15 s; twice that here so a loaded CI machine does not fail the build.
+  // Budget 0.15 s; twice that here for slower CI machines.
   EXPECT_LT(seconds, 0.3);
 }
 

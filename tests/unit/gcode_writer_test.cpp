@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <charconv>
-#include <chrono>
+#include <ctime>
 #include <clocale>
 #include <cmath>
 #include <cstdio>
@@ -455,16 +455,17 @@ TEST(GcodeWriter, WritesManySegmentsQuickly) {
   // A file, as in real use: an ostringstream would time its own reallocations of 20 MB.
   const std::string file = testing::TempDir() + "maam_writer_speed.gcode";
   std::ofstream out(file, std::ios::binary);
-  const auto t0 = std::chrono::steady_clock::now();
+  // Processor time, not wall time: other builds share this machine.
+  const std::clock_t t0 = std::clock();
   const WriteStats stats = write_gcode(out, traj, m, {});
   out.flush();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("wrote %zu segments, %lld bytes in %.3f s\n", stats.extruding_segments,
+  const double seconds = double(std::clock() - t0) / CLOCKS_PER_SEC;
+  std::printf("wrote %zu segments, %lld bytes in %.3f s of CPU\n", stats.extruding_segments,
               static_cast<long long>(out.tellp()), seconds);
   out.close();
   std::remove(file.c_str());
   EXPECT_EQ(stats.extruding_segments, 30u * 9999u);
-  // Budget 0.15 s; twice that here so a loaded CI machine does not fail the build.
+  // Budget 0.15 s; twice that here for slower CI machines.
   EXPECT_LT(seconds, 0.3);
 }
 
