@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <cstdint>
 #include <cstring>
 #include <vector>
 #include <string_view>
@@ -58,6 +59,35 @@ std::string_view code_part(std::string_view s, std::string& scratch) {
   return scratch;
 }
 
+//! The common case, a plain decimal of at most 15 digits, without from_chars: the digits form an
+//! exact integer and one division by an exact power of ten rounds once, so the result is the same
+//! nearest double from_chars gives. Returns the end of the number, or nullptr to defer.
+const char* parse_decimal(const char* p, const char* end, double& value) {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const bool negative = p < end && *p == '-';
+  const char* q = negative ? p + 1 : p;
+  std::uint64_t mantissa = 0;
+  int digits = 0;
+  int decimals = 0;
+  bool dot = false;
+  for (; q < end; ++q) {
+    const char c = *q;
+    if (c >= '0' && c <= '9') {
+      if (++digits > 15) return nullptr;
+      mantissa = mantissa * 10 + std::uint64_t(c - '0');
+      decimals += dot ? 1 : 0;
+    } else if (c == '.' && !dot) {
+      dot = true;
+    } else {
+      break;
+    }
+  }
+  if (digits == 0) return nullptr;
+  const double magnitude = double(mantissa) / kPow10[decimals];
+  value = negative ? -magnitude : magnitude;
+  return q;
+}
+
 //! Parses `letter number` pairs; numbers with a '.' decimal point whatever the locale.
 void parse_words(std::string_view s, std::size_t line, Words& w) {
   const char* p = s.data();
@@ -72,14 +102,19 @@ void parse_words(std::string_view s, std::size_t line, Words& w) {
     while (p < end && is_space(*p)) ++p;
     if (p < end && *p == '+') ++p;
     double v = 0.0;
-    const auto r = std::from_chars(p, end, v);
-    const bool ends_well = r.ec == std::errc() && (r.ptr == end || is_space(*r.ptr) || is_letter(*r.ptr));
-    if (!ends_well) {
-      const char* stop = p;
-      while (stop < end && !is_space(*stop)) ++stop;
-      fail(line, std::string("word ") + letter + " needs a number, got '" + std::string(p, stop) + "'");
+    // Fixed notation only: G-code has no exponents, and "X10E0.5" is two words, not 10e0.
+    const char* stop = parse_decimal(p, end, v);
+    if (stop == nullptr) {
+      const auto r = std::from_chars(p, end, v, std::chars_format::fixed);
+      stop = r.ec == std::errc() ? r.ptr : nullptr;
     }
-    p = r.ptr;
+    const bool ends_well = stop != nullptr && (stop == end || is_space(*stop) || is_letter(*stop));
+    if (!ends_well) {
+      const char* bad = p;
+      while (bad < end && !is_space(*bad)) ++bad;
+      fail(line, std::string("word ") + letter + " needs a number, got '" + std::string(p, bad) + "'");
+    }
+    p = stop;
     if (letter == 'G') {
       if (w.g_count == int(w.g.size())) fail(line, "too many G words on one line");
       w.g[std::size_t(w.g_count++)] = v;

@@ -270,6 +270,21 @@ TEST(GcodeExecutor, ModalStateAndAbsentWords) {
   EXPECT_NEAR(s.segments[2].time_s, 0.1, 1e-12);
 }
 
+TEST(GcodeExecutor, PackedWordsAreNotExponents) {
+  const MachineProfile m = reference_machine(Dialect::rs274);
+  // "X10E0.5": X 10 and E 0.5, not 10e0; lower case and '+' signs are G-code too.
+  const ExecutionStats s = run("M83\nG1X10E0.5F600\ng1 x+12.5 e.25 f600\n", m, true);
+  ASSERT_EQ(s.segments.size(), 2u);
+  EXPECT_NEAR(s.segments[0].to_mm.x(), 10.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s.segments[0].filament_mm, 0.5);
+  EXPECT_NEAR(s.segments[1].to_mm.x(), 12.5, 1e-12);
+  EXPECT_DOUBLE_EQ(s.segments[1].filament_mm, 0.25);
+  // Long numbers take the general parser and must agree with it to the last bit.
+  const ExecutionStats l = run("M83\nG1 X1.23456789012345678 E0.1000000000000000055511 F600\n", m, true);
+  ASSERT_EQ(l.segments.size(), 1u);
+  EXPECT_EQ(l.segments[0].filament_mm, 0.1);
+}
+
 TEST(GcodeExecutor, ToolOffsetMovesTheTip) {
   const MachineProfile m = reference_machine(Dialect::rs274);
   const ExecutionStats s = run("T1 M6\nG1 X1 E1 F600\n", m, true);
