@@ -31,6 +31,8 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
 # Where the installed maam-plan looks for machine_profiles/ when no checkout is around.
 set(MAAM_DATA_DIR "${CMAKE_INSTALL_PREFIX}/share/maam" CACHE PATH "Installed data folder")
 

@@ -1,9 +1,81 @@
 // maam-plan: curved-layer waypoints in, 5-axis G-code and a plan report out.
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <fstream>
+#include <iostream>
 
+#include "maam/error.hpp"
+#include "maam/pipeline.hpp"
 #include "maam/version.hpp"
 
-int main() {
-  std::printf("maam-plan %s\n", maam::version());
+namespace {
+
+void write_file(const std::filesystem::path& path, const std::string& text, const char* what) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw maam::InputError(path.string(), std::string("cannot open the ") + what + " file for writing; check the folder exists and is writable");
+  out.write(text.data(), std::streamsize(text.size()));
+  if (!out) throw maam::InputError(path.string(), std::string("writing the ") + what + " file failed (disk full?)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Plans curved-layer toolpaths for a 5-axis printer: singularity-aware machine axes, "
+               "per-segment feed and extrusion, G-code in the machine's dialect."};
+  app.set_version_flag("--version", std::string("maam-plan ") + maam::version());
+
+  maam::PipelineOptions options;
+  std::filesystem::path output;
+  std::filesystem::path report;
+  bool no_collision = false;
+  bool no_compare = false;
+  std::string up_axis = "z";
+  double singular_angle = 0.0;
+  double target_speed = 0.0;
+
+  app.add_option("--input", options.input, "waypoint folder (<model>/waypoint with N.txt, NS.txt)")->required();
+  app.add_option("--machine", options.machine, "machine profile: a bare name from machine_profiles/ or a JSON file")
+      ->capture_default_str();
+  app.add_option("--output", output, "G-code file to write")->required();
+  app.add_option("--report", report, "plan report (JSON) to write");
+  app.add_flag("--baseline", options.baseline_output, "write the comparison strategy instead of the plan");
+  app.add_flag("--no-collision", no_collision, "plan without collision checking (the report says so)");
+  app.add_flag("--no-compare", no_compare, "skip planning the comparison strategy for the report");
+  app.add_option("--up-axis", up_axis, "the model's up axis; y converts with y' = -z, z' = y")
+      ->check(CLI::IsMember({"z", "y"}))
+      ->capture_default_str();
+  auto* angle_opt = app.add_option("--singular-angle", singular_angle, "singular cone half-angle [deg] (default: profile)");
+  auto* speed_opt = app.add_option("--target-speed", target_speed, "planned tip speed [mm/s] (default: profile)");
+  app.add_option("--threads", options.threads, "worker threads, 0 = all cores (output does not depend on it)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  options.collision = !no_collision;
+  options.compare_baseline = !no_compare;
+  options.up_axis = up_axis == "y" ? maam::UpAxis::y : maam::UpAxis::z;
+  if (*angle_opt) options.singular_angle_deg = singular_angle;
+  if (*speed_opt) options.target_speed_mm_s = target_speed;
+  for (int i = 0; i < argc; ++i) options.command_line += (i ? " " : "") + std::string(argv[i]);
+
+  try {
+    if (!report.empty() && report == output)
+      throw maam::InputError("--report", "names the same file as --output; give the report its own file");
+    const maam::PipelineResult result = maam::run_pipeline(options);
+    write_file(output, result.gcode, "G-code");
+    if (!report.empty()) write_file(report, result.report_json, "report");
+    std::fprintf(stderr, "maam-plan: %zu waypoints read, %zu printed, %zu breaks, %.3f%% of %zu extruding segments outside the tip-speed band\n",
+                 result.waypoints_read, result.summary.waypoints_planned, result.summary.breaks.size(),
+                 100.0 * result.executed.out_of_band_share(), result.executed.extruding_segments);
+  } catch (const maam::InputError& e) {
+    std::fprintf(stderr, "maam-plan: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "maam-plan: internal error: %s\n", e.what());
+    return 3;
+  }
   return 0;
 }

@@ -1,0 +1,28 @@
+// maam-fixtures: writes the project's analytic sample parts in the reference waypoint format.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "maam/error.hpp"
+#include "maam/sample_shapes.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Writes analytic curved-layer sample parts (waypoint/ and layer/ folders)."};
+  app.require_subcommand(1);
+  auto* dome = app.add_subcommand("dome", "a flat first layer, then increasingly domed layers");
+  std::filesystem::path folder;
+  maam::DomeOptions options;
+  dome->add_option("folder", folder, "output folder (gets waypoint/ and layer/)")->required();
+  dome->add_option("--layers", options.layers, "number of layers")->check(CLI::Range(1, 1000));
+  dome->add_option("--radius", options.radius_mm, "footprint radius [mm]")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const maam::SampleModel model = maam::make_dome(options);
+    maam::write_reference_model(model, folder);
+    std::printf("maam-fixtures: wrote %zu waypoints in %zu layers to %s\n", model.job.waypoint_count(),
+                model.job.layers.size(), folder.string().c_str());
+  } catch (const maam::InputError& e) {
+    std::fprintf(stderr, "maam-fixtures: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,41 @@
+// The whole job as the command line and the plugin run it: read, derive thickness, plan, write
+// G-code, re-read it as the firmware would, and report. Front ends stay thin around this.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "maam/gcode_executor.hpp"
+#include "maam/machine_profile.hpp"
+#include "maam/planner.hpp"
+#include "maam/waypoint_reader.hpp"
+
+namespace maam {
+
+struct PipelineOptions {
+  std::filesystem::path input;            //!< a waypoint folder
+  std::string machine = "reference_platform_bc";  //!< profile name or path
+  UpAxis up_axis = UpAxis::z;
+  bool collision = true;                  //!< collision checking requested
+  bool baseline_output = false;           //!< write the comparison strategy instead of the plan
+  bool compare_baseline = true;           //!< also plan the comparison strategy for the report
+  std::optional<double> singular_angle_deg;  //!< overrides the profile
+  std::optional<double> target_speed_mm_s;   //!< overrides the profile
+  unsigned threads = 0;                   //!< 0: all cores; output does not depend on it
+  std::string command_line;               //!< echoed in the G-code header
+};
+
+struct PipelineResult {
+  std::string gcode;
+  std::string report_json;
+  ExecutionStats executed;                //!< the written G-code, re-read
+  std::optional<ExecutionStats> baseline; //!< the comparison strategy, re-read
+  PlanSummary summary;
+  std::size_t waypoints_read = 0;
+};
+
+//! Throws InputError for input or options it cannot use.
+PipelineResult run_pipeline(const PipelineOptions& options);
+
+}  // namespace maam

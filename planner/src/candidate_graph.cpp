@@ -1,0 +1,61 @@
+#include "maam/candidate_graph.hpp"
+
+#include <limits>
+
+namespace maam {
+
+double rotary_distance(const std::array<double, 2>& a, const std::array<double, 2>& b,
+                       const std::array<bool, 2>& continuous) {
+  double d = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double delta = b[i] - a[i];
+    d += std::abs(continuous[i] ? wrap_angle(delta) : delta);
+  }
+  return d;
+}
+
+std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
+                               const std::array<double, 2>& start_rotary_rad,
+                               const std::array<bool, 2>& continuous, const EdgeFilter& edge_ok) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (columns.empty()) return {};
+  for (const auto& column : columns)
+    if (column.empty()) return {};
+
+  std::vector<std::vector<int>> back(columns.size());
+  std::vector<double> cost(columns[0].size());
+  for (std::size_t j = 0; j < columns[0].size(); ++j)
+    cost[j] = rotary_distance(start_rotary_rad, columns[0][j].rotary_rad, continuous);
+
+  std::vector<double> next;
+  for (std::size_t i = 1; i < columns.size(); ++i) {
+    const CandidateColumn& from = columns[i - 1];
+    const CandidateColumn& to = columns[i];
+    next.assign(to.size(), kInf);
+    back[i].assign(to.size(), -1);
+    for (std::size_t b = 0; b < to.size(); ++b) {
+      for (std::size_t a = 0; a < from.size(); ++a) {
+        if (cost[a] == kInf) continue;
+        if (edge_ok && !edge_ok(i - 1, from[a], to[b])) continue;
+        const double c = cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous);
+        if (c < next[b]) {  // strict: the lower predecessor index wins ties
+          next[b] = c;
+          back[i][b] = int(a);
+        }
+      }
+    }
+    cost.swap(next);
+  }
+
+  int best = -1;
+  for (std::size_t j = 0; j < cost.size(); ++j)
+    if (cost[j] < kInf && (best < 0 || cost[j] < cost[std::size_t(best)])) best = int(j);
+  if (best < 0) return {};
+
+  std::vector<int> path(columns.size());
+  path.back() = best;
+  for (std::size_t i = columns.size() - 1; i > 0; --i) path[i - 1] = back[i][std::size_t(path[i])];
+  return path;
+}
+
+}  // namespace maam

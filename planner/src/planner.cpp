@@ -1,0 +1,314 @@
+#include "maam/planner.hpp"
+
+#include <algorithm>
+#include <optional>
+
+#include "maam/candidate_graph.hpp"
+#include "maam/feed.hpp"
+
+namespace maam {
+
+PlannerSettings PlannerSettings::from_profile(const MachineProfile& profile) {
+  PlannerSettings s;
+  s.singular_angle_rad = profile.singular_angle_rad;
+  s.target_speed_mm_s = profile.target_speed_mm_s;
+  return s;
+}
+
+namespace {
+
+constexpr double kAngleEps = 1e-9;
+
+//! Everything about the machine the planner needs per waypoint, derived once.
+class MachineModel {
+ public:
+  MachineModel(const MachineProfile& profile) : profile_(profile), chain_(profile.chain()) {
+    for (int i = 0; i < 2; ++i) continuous_[std::size_t(i)] = profile.rotary[std::size_t(i)].continuous;
+  }
+
+  const KinematicChain& chain() const { return chain_; }
+  const std::array<bool, 2>& continuous() const { return continuous_; }
+  const MachineProfile& profile() const { return profile_; }
+
+  //! Every in-range representative of the IK solutions of `n` at `p` for `tool`.
+  void candidates(const Vec3& p, const Vec3& n, int tool, double hint_rad, int variant,
+                  CandidateColumn& out) const {
+    const OrientationSolutions s = chain_.inverse_orientation(n, hint_rad);
+    for (int k = 0; k < s.count; ++k) {
+      std::array<std::vector<double>, 2> values;
+      for (std::size_t a = 0; a < 2; ++a) {
+        const RotaryAxis& axis = profile_.rotary[a];
+        const double v = s.rotary_rad[std::size_t(k)][a];
+        if (axis.continuous) {
+          values[a].push_back(v);
+          continue;
+        }
+        // Limited axes: every turn of the principal value that lies in the range.
+        double first = v - 2.0 * kPi * std::ceil((v - axis.min_rad) / (2.0 * kPi) - kAngleEps);
+        for (double x = first; x <= axis.max_rad + kAngleEps; x += 2.0 * kPi)
+          if (x >= axis.min_rad - kAngleEps) values[a].push_back(std::clamp(x, axis.min_rad, axis.max_rad));
+      }
+      for (double v0 : values[0])
+        for (double v1 : values[1]) {
+          const std::array<double, 2> r{v0, v1};
+          if (!linear_in_range(chain_.linear_for(p, r, tool_offset(tool)))) continue;
+          out.push_back({r, variant});
+        }
+    }
+  }
+
+  bool linear_in_range(const Vec3& xyz) const {
+    for (int i = 0; i < 3; ++i) {
+      const LinearAxis& axis = profile_.linear[std::size_t(i)];
+      if (xyz[i] < axis.min_mm - 1e-9 || xyz[i] > axis.max_mm + 1e-9) return false;
+    }
+    return true;
+  }
+
+  const Vec3& tool_offset(int tool) const { return profile_.tools[std::size_t(tool)].offset_mm; }
+
+  AxisConfig config(const Vec3& p, const std::array<double, 2>& rotary, int tool) const {
+    AxisConfig q;
+    q.rotary_rad = rotary;
+    q.linear_mm = chain_.linear_for(p, rotary, tool_offset(tool));
+    return q;
+  }
+
+  //! Continuous axes take the turn nearest `previous`; limited axes keep their absolute value.
+  std::array<double, 2> unwrap(const std::array<double, 2>& r, const std::array<double, 2>& previous) const {
+    std::array<double, 2> out = r;
+    for (std::size_t a = 0; a < 2; ++a)
+      if (continuous_[a]) out[a] = unwrap_near(r[a], previous[a]);
+    return out;
+  }
+
+ private:
+  const MachineProfile& profile_;
+  KinematicChain chain_;
+  std::array<bool, 2> continuous_{};
+};
+
+class Planner {
+ public:
+  Planner(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings)
+      : job_(job), model_(profile), settings_(settings) {}
+
+  PlanResult run() {
+    result_.trajectory.layer_names.reserve(job_.layers.size());
+    for (const Layer& layer : job_.layers) result_.trajectory.layer_names.push_back(layer.name);
+    for (std::size_t l = 0; l < job_.layers.size(); ++l) {
+      const Layer& layer = job_.layers[l];
+      const int tool = layer.support ? model_.profile().support_tool : 0;
+      for (std::size_t t = 0; t < layer.toolpaths.size(); ++t) {
+        ++result_.summary.toolpaths;
+        plan_toolpath(l, t, layer.toolpaths[t], tool);
+      }
+    }
+    return std::move(result_);
+  }
+
+ private:
+  void plan_toolpath(std::size_t l, std::size_t t, const Toolpath& path, int tool) {
+    const std::size_t n = path.waypoints.size();
+    if (n == 0) return;
+    std::vector<Vec3> orientation(n);
+    for (std::size_t i = 0; i < n; ++i) orientation[i] = path.waypoints[i].orientation.normalized();
+    smooth_orientations(orientation, settings_.smoothing);
+
+    const int sa = model_.chain().singular_axis();
+    for (std::size_t i = 0; i < n; ++i)
+      if (model_.chain().singular_angle(orientation[i]) <= settings_.singular_angle_rad)
+        ++result_.summary.singular_waypoints;
+
+    std::vector<std::optional<std::array<double, 2>>> chosen(n);
+    if (settings_.strategy == Strategy::baseline) {
+      choose_baseline(path, orientation, tool, chosen);
+    } else {
+      const auto runs = process_singular_runs(orientation, model_.chain(), settings_.singular_angle_rad,
+                                              machine_rotary_[std::size_t(sa)]);
+      for (const SingularRun& run : runs)
+        result_.summary.singular_runs.push_back(
+            {l, path.waypoints[run.first].id, path.waypoints[run.last].id, run.kind});
+      choose_shortest_path(path, orientation, tool, chosen);
+    }
+    emit(l, t, path, tool, chosen);
+  }
+
+  //! Shortest path over the IK candidates, per stretch of reachable waypoints.
+  void choose_shortest_path(const Toolpath& path, const std::vector<Vec3>& orientation, int tool,
+                            std::vector<std::optional<std::array<double, 2>>>& chosen) {
+    const std::size_t n = path.waypoints.size();
+    const int sa = model_.chain().singular_axis();
+    std::vector<CandidateColumn> columns(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)],
+                        0, columns[i]);
+      if (settings_.validity) {
+        std::erase_if(columns[i], [&](const CandidateNode& node) {
+          const CandidatePose pose{&path.waypoints[i], model_.config(path.waypoints[i].position_mm, node.rotary_rad, tool), tool};
+          return !settings_.validity->is_valid(pose);
+        });
+      }
+      result_.summary.nodes += columns[i].size();
+    }
+    EdgeFilter edge_ok;
+    if (settings_.motion) {
+      edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
+        const Waypoint& wa = path.waypoints[column];
+        const Waypoint& wb = path.waypoints[column + 1];
+        return settings_.motion->check_motion({&wa, model_.config(wa.position_mm, a.rotary_rad, tool), tool},
+                                              {&wb, model_.config(wb.position_mm, b.rotary_rad, tool), tool});
+      };
+    }
+    std::array<double, 2> start = machine_rotary_;
+    for (std::size_t i = 0; i < n;) {
+      if (columns[i].empty()) {
+        not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
+        ++i;
+        continue;
+      }
+      std::size_t end = i;
+      while (end < n && !columns[end].empty()) ++end;
+      std::vector<CandidateColumn> stretch(std::make_move_iterator(columns.begin() + std::ptrdiff_t(i)),
+                                           std::make_move_iterator(columns.begin() + std::ptrdiff_t(end)));
+      const std::vector<int> picks = shortest_path(stretch, start, model_.continuous(), edge_ok);
+      if (picks.empty()) {
+        for (std::size_t k = i; k < end; ++k)
+          not_printed(path.waypoints[k], "no collision-free connection between candidate configurations");
+      } else {
+        for (std::size_t k = i; k < end; ++k) chosen[k] = stretch[k - i][std::size_t(picks[k - i])].rotary_rad;
+        start = *chosen[end - 1];
+      }
+      i = end;
+    }
+  }
+
+  //! The comparison strategy: canonical IK, B and C held inside singular regions.
+  void choose_baseline(const Toolpath& path, const std::vector<Vec3>& orientation, int tool,
+                       std::vector<std::optional<std::array<double, 2>>>& chosen) {
+    const std::size_t n = path.waypoints.size();
+    const KinematicChain& chain = model_.chain();
+    const int sa = chain.singular_axis();
+    std::vector<bool> singular(n);
+    std::optional<std::size_t> first_regular;
+    for (std::size_t i = 0; i < n; ++i) {
+      singular[i] = chain.singular_angle(orientation[i]) <= settings_.singular_angle_rad;
+      if (!singular[i] && !first_regular) first_regular = i;
+    }
+    std::array<double, 2> previous = machine_rotary_;
+    if (first_regular)
+      previous = model_.unwrap(canonical_solution(chain, orientation[*first_regular], previous[std::size_t(sa)]),
+                               previous);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<double, 2> r = previous;  // held inside singular regions
+      if (!singular[i]) r = model_.unwrap(canonical_solution(chain, orientation[i], previous[std::size_t(sa)]), previous);
+      CandidateColumn column;
+      model_.candidates(path.waypoints[i].position_mm, chain.orientation(r), tool, r[std::size_t(sa)], 0, column);
+      // Keep the held/canonical solution when it is in range, else any in-range one.
+      const CandidateNode* pick = nullptr;
+      for (const CandidateNode& node : column)
+        if (rotary_distance(node.rotary_rad, r, model_.continuous()) < 1e-9) pick = &node;
+      if (!pick && !column.empty()) pick = &column.front();
+      if (!pick) {
+        not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
+        continue;
+      }
+      chosen[i] = model_.unwrap(pick->rotary_rad, previous);
+      previous = *chosen[i];
+    }
+  }
+
+  //! Turns the chosen configurations into trajectory paths, breaking where the axes cannot keep the
+  //! tip inside the speed band (singularity-aware) or at large rotary jumps (baseline).
+  void emit(std::size_t l, std::size_t t, const Toolpath& path, int tool,
+            const std::vector<std::optional<std::array<double, 2>>>& chosen) {
+    const MachineProfile& profile = model_.profile();
+    const double v_target = settings_.target_speed_mm_s;
+    const double v_break = profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin);
+    TrajectoryPath* current = nullptr;
+    auto start_path = [&](bool after_break) {
+      result_.trajectory.paths.push_back({l, t, tool, after_break, {}});
+      current = &result_.trajectory.paths.back();
+    };
+    auto push = [&](const Waypoint& w, const std::array<double, 2>& r) {
+      TrajectoryPoint point;
+      point.waypoint = w;
+      point.waypoint.orientation = model_.chain().orientation(r);
+      point.axes = model_.config(w.position_mm, r, tool);
+      current->points.push_back(point);
+      machine_rotary_ = r;
+    };
+
+    for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
+      if (!chosen[i]) {
+        current = nullptr;  // the next reachable waypoint starts a new path after a travel
+        continue;
+      }
+      const Waypoint& w = path.waypoints[i];
+      if (!current) {
+        start_path(false);
+        push(w, model_.unwrap(*chosen[i], machine_rotary_));
+        ++result_.summary.waypoints_planned;
+        continue;
+      }
+      const TrajectoryPoint prev = current->points.back();  // copied: a break appends a new path
+      const std::array<double, 2> r = model_.unwrap(*chosen[i], prev.axes.rotary_rad);
+      const AxisConfig q = model_.config(w.position_mm, r, tool);
+      const double length = (w.position_mm - prev.waypoint.position_mm).norm();
+      const double time = segment_time_s(prev.axes, q, length, v_target, profile);
+      const double speed = time > 0.0 ? length / time : v_target;
+      bool needs_break = false;
+      if (settings_.strategy == Strategy::baseline) {
+        for (std::size_t a = 0; a < 2; ++a)
+          needs_break |= std::abs(r[a] - prev.axes.rotary_rad[a]) > settings_.baseline_break_angle_rad;
+      } else {
+        needs_break = speed < v_break;
+      }
+      if (needs_break) {
+        result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
+        const Waypoint resume = path.waypoints[i - 1];
+        const std::array<double, 2> r_resume = resume_rotary(prev, q, length, r, tool);
+        start_path(true);
+        push(resume, r_resume);
+      }
+      push(w, r);
+      ++result_.summary.waypoints_planned;
+    }
+  }
+
+  //! Where the rotary axes restart after a break at `prev`: as close to the arrival as lets the
+  //! segment to `next` run at the target speed, or at `next`'s values when even that is too slow.
+  std::array<double, 2> resume_rotary(const TrajectoryPoint& prev, const AxisConfig& next, double length,
+                                      const std::array<double, 2>& r_next, int tool) const {
+    const MachineProfile& profile = model_.profile();
+    const double budget_s = length / settings_.target_speed_mm_s;
+    std::array<double, 2> r = r_next;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const double allowed = profile.rotary[a].max_speed_rad_s * budget_s;
+      const double delta = r_next[a] - prev.axes.rotary_rad[a];
+      r[a] = r_next[a] - std::clamp(delta, -allowed, allowed);
+    }
+    const AxisConfig q = model_.config(prev.waypoint.position_mm, r, tool);
+    const double time = segment_time_s(q, next, length, settings_.target_speed_mm_s, profile);
+    if (time > 0.0 && length / time < profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin)) return r_next;
+    return r;
+  }
+
+  void not_printed(const Waypoint& w, const std::string& reason) {
+    result_.summary.not_printed.push_back({std::string(), w.source_line, w.id, reason});
+  }
+
+  const PrintJob& job_;
+  MachineModel model_;
+  PlannerSettings settings_;
+  PlanResult result_;
+  std::array<double, 2> machine_rotary_{0.0, 0.0};
+};
+
+}  // namespace
+
+PlanResult plan(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings) {
+  return Planner(job, profile, settings).run();
+}
+
+}  // namespace maam
