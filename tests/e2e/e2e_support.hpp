@@ -1,0 +1,29 @@
+// Helpers shared by the end-to-end and reference-data tests.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "maam/pipeline.hpp"
+
+namespace maam::test {
+
+//! A fresh empty folder under the system temp folder.
+std::filesystem::path scratch_dir(const std::string& name);
+
+struct SegmentCheck {
+  std::size_t expected = 0;               //!< segments between consecutive waypoints of the input
+  std::size_t found = 0;                  //!< of those, written as extruding moves
+  std::size_t missing = 0;
+  std::size_t first_missing_id = 0;
+  double max_position_error_mm = 0.0;
+};
+
+//! Re-reads `gcode` with the profile's FK and checks that every segment between consecutive
+//! waypoints of every toolpath of the (re-read) input is printed, in order, within 2 um.
+SegmentCheck check_segments(const PipelineOptions& options, const std::string& gcode);
+
+//! The reference dataset folder of one model, or empty when ../shared is absent.
+std::filesystem::path reference_model(const std::string& name);
+
+}  // namespace maam::test

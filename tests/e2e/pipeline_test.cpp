@@ -1,0 +1,86 @@
+// End to end on the project's own dome sample: read, plan, write, re-read as the firmware would.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "e2e_support.hpp"
+#include "maam/error.hpp"
+#include "maam/pipeline.hpp"
+#include "maam/sample_shapes.hpp"
+
+namespace maam {
+namespace {
+
+class DomePipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    folder_ = new std::filesystem::path(test::scratch_dir("dome_e2e"));
+    write_reference_model(make_dome({}), *folder_);
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*folder_);
+    delete folder_;
+  }
+  static PipelineOptions options() {
+    PipelineOptions o;
+    o.input = *folder_ / "waypoint";
+    o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+    o.collision = false;
+    return o;
+  }
+  static std::filesystem::path* folder_;
+};
+std::filesystem::path* DomePipeline::folder_ = nullptr;
+
+TEST_F(DomePipeline, EveryWaypointPrintedAndEverySegmentWritten) {
+  const PipelineResult r = run_pipeline(options());
+  const auto report = nlohmann::json::parse(r.report_json);
+  const std::size_t read = report["waypoints"]["read"];
+  EXPECT_GT(read, 10000u);
+  EXPECT_EQ(report["waypoints"]["not_printed"], 0);
+  EXPECT_EQ(report["waypoints"]["printed"], read);
+  EXPECT_EQ(report["collision"]["enabled"], false);
+  EXPECT_GT(report["singular"]["runs"].get<int>(), 0);
+
+  const test::SegmentCheck check = test::check_segments(options(), r.gcode);
+  EXPECT_EQ(check.missing, 0u) << "first missing segment ends at waypoint id " << check.first_missing_id;
+  EXPECT_EQ(check.expected, check.found);
+}
+
+TEST_F(DomePipeline, TipSpeedStaysInTheBandAndBreaksAreRare) {
+  const PipelineResult r = run_pipeline(options());
+  ASSERT_GT(r.executed.extruding_segments, 0u);
+  EXPECT_LE(r.executed.out_of_band_share(), 0.005);
+  EXPECT_LE(double(r.summary.breaks.size()), 1e-3 * double(r.waypoints_read) + 1.0);
+  ASSERT_TRUE(r.baseline.has_value());
+  // The sample crosses the singular cone on every layer above the first: the baseline must be worse.
+  EXPECT_GT(r.baseline->out_of_band_share(), r.executed.out_of_band_share());
+}
+
+TEST_F(DomePipeline, OutputIsByteIdenticalAcrossRunsAndThreadCounts) {
+  PipelineOptions one = options();
+  one.threads = 1;
+  PipelineOptions two = options();
+  two.threads = 2;
+  const std::string a = run_pipeline(one).gcode;
+  const std::string b = run_pipeline(two).gcode;
+  const std::string c = run_pipeline(two).gcode;
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(b, c);
+}
+
+TEST_F(DomePipeline, CollisionRequestedWithoutTheStageIsRefusedClearly) {
+  PipelineOptions o = options();
+  o.collision = true;
+  try {
+    run_pipeline(o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--no-collision"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace maam

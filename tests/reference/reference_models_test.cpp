@@ -1,0 +1,50 @@
+// The five reference models from ../shared (skipped when absent): the planner-core acceptance
+// numbers, measured from the written G-code.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "e2e_support.hpp"
+#include "maam/pipeline.hpp"
+
+namespace maam {
+namespace {
+
+struct ModelCase {
+  const char* name;
+  UpAxis up;
+};
+
+class ReferenceModel : public ::testing::TestWithParam<ModelCase> {};
+
+TEST_P(ReferenceModel, PlansInsideTheBandWithoutLosingWaypoints) {
+  const ModelCase& m = GetParam();
+  const std::filesystem::path dir = test::reference_model(m.name);
+  if (dir.empty()) GTEST_SKIP() << "reference data not found (../shared/datasets/maam-reference); skipping " << m.name;
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  o.collision = false;
+  o.up_axis = m.up;
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  std::printf("%s: %zu waypoints, %zu extruding segments, out of band %.3f%% (baseline %.3f%%), %zu breaks\n",
+              m.name, r.waypoints_read, r.executed.extruding_segments, 100.0 * r.executed.out_of_band_share(),
+              r.baseline ? 100.0 * r.baseline->out_of_band_share() : -1.0, r.summary.breaks.size());
+  EXPECT_EQ(report["waypoints"]["not_printed"], 0) << report["waypoints"]["not_printed_list"].dump();
+  EXPECT_EQ(report["waypoints"]["printed"], report["waypoints"]["read"]);
+  EXPECT_LE(r.executed.out_of_band_share(), 0.005);
+  EXPECT_LE(double(r.summary.breaks.size()), 1e-3 * double(r.waypoints_read));
+  const test::SegmentCheck check = test::check_segments(o, r.gcode);
+  EXPECT_EQ(check.missing, 0u) << "first missing segment ends at waypoint id " << check.first_missing_id;
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, ReferenceModel,
+                         ::testing::Values(ModelCase{"simple_curve", UpAxis::z}, ModelCase{"model_1", UpAxis::z},
+                                           ModelCase{"model_2", UpAxis::z}, ModelCase{"freeform", UpAxis::z},
+                                           ModelCase{"bunnyHead", UpAxis::y}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace maam
