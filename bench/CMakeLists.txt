@@ -1,1 +1,3 @@
-# Benchmarks are built with the project but only run on request (see bench/README.md).
+# Benchmarks are built with the project but run only on request (bench/README.md).
+add_executable(maam-bench-plan plan_bench.cpp)
+target_link_libraries(maam-bench-plan PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
