@@ -38,6 +38,8 @@ struct TravelSettings {
 struct MachineProfile {
   std::string name;
   std::filesystem::path source;           //!< the JSON file it came from
+  std::string description;                //!< free text for people choosing a profile
+  std::string configuration;              //!< informational, e.g. "III B/C (tilting and rotating table)"
 
   std::array<LinearAxis, 3> linear{};     //!< X, Y, Z
   std::array<RotaryAxis, 2> rotary{};     //!< in chain order (see KinematicChain)
