@@ -17,6 +17,7 @@ struct WaypointReaderOptions {
   double flip_share = 0.2;                //!< flip a layer when more of its normals point down
   double default_width_mm = 0.7;
   double duplicate_tolerance_mm = 1e-9;   //!< consecutive waypoints closer than this are merged
+  unsigned threads = 0;                   //!< files read in parallel; 0: hardware concurrency. Results do not depend on it
 };
 
 //! Throws InputError for a missing or empty folder and for malformed lines (file:line and what to
