@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "maam/waypoint.hpp"
 
@@ -26,6 +27,11 @@ struct ThicknessStats {
   std::size_t clamped_high = 0;
   std::size_t surfaces_loaded = 0;
   std::size_t triangles = 0;
+  //! Layers without a usable <name>.obj while others have one: their waypoints (spheres of half the
+  //! bead width) stand in for the missing surface, for this layer's rays and for later layers' rays.
+  std::size_t fallback_layers = 0;
+  std::vector<std::string> missing_surfaces;  //!< names of those layers, in print order
+  std::size_t waypoint_hits = 0;          //!< rays whose nearest earlier geometry was a waypoint sphere
 };
 
 //! Sets Waypoint::thickness_mm for every waypoint of the job. `up_axis_y` converts surface
