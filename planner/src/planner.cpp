@@ -259,8 +259,8 @@ class Planner {
       const double speed = time > 0.0 ? length / time : v_target;
       bool needs_break = false;
       if (settings_.strategy == Strategy::baseline) {
-        for (std::size_t a = 0; a < 2; ++a)
-          needs_break |= std::abs(r[a] - prev.axes.rotary_rad[a]) > settings_.baseline_break_angle_rad;
+        const double turn = std::acos(std::clamp(prev.waypoint.orientation.dot(model_.chain().orientation(r)), -1.0, 1.0));
+        needs_break = turn > settings_.baseline_break_angle_rad;
       } else {
         needs_break = speed < v_break;
       }

@@ -44,7 +44,7 @@ INSTANTIATE_TEST_SUITE_P(Shared, ReferenceModel,
                          ::testing::Values(ModelCase{"simple_curve", UpAxis::z}, ModelCase{"model_1", UpAxis::z},
                                            ModelCase{"model_2", UpAxis::z}, ModelCase{"freeform", UpAxis::z},
                                            ModelCase{"bunnyHead", UpAxis::y}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
 }  // namespace maam

@@ -27,7 +27,7 @@ struct PlannerSettings {
   double target_speed_mm_s = 20.0;
   //! A segment slower than this share above the band's minimum is broken (margin for rounding).
   double break_margin = 0.01;
-  //! Baseline only: break between waypoints whose rotary axes change more than this.
+  //! Baseline only: break between waypoints whose nozzle orientations differ by more than this.
   double baseline_break_angle_rad = deg_to_rad(15.0);
   const ValidityChecker* validity = nullptr;  //!< null: collision checking off
   const MotionValidator* motion = nullptr;
