@@ -6,12 +6,18 @@
 namespace maam {
 namespace {
 
-//! Rigid rotation by `angle_rad` about the line through `pivot` along `direction`.
+//! Rigid rotation by `angle_rad` about the line through `pivot` along `direction` (Rodrigues'
+//! formula: one sincos, no 4x4 products on this hot path).
 Eigen::Isometry3d rotation_about(const RotaryAxis& axis, double angle_rad) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translate(axis.pivot_mm);
-  t.rotate(Eigen::AngleAxisd(angle_rad, axis.direction));
-  t.translate(-axis.pivot_mm);
+  const Vec3& k = axis.direction;
+  const double s = std::sin(angle_rad);
+  const double c = std::cos(angle_rad);
+  Eigen::Matrix3d kx;
+  kx << 0.0, -k.z(), k.y(), k.z(), 0.0, -k.x(), -k.y(), k.x(), 0.0;
+  Eigen::Isometry3d t;
+  t.linear() = Eigen::Matrix3d::Identity() + s * kx + (1.0 - c) * (kx * kx);
+  t.translation() = axis.pivot_mm - t.linear() * axis.pivot_mm;
+  t.makeAffine();
   return t;
 }
 

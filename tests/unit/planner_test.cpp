@@ -1,0 +1,109 @@
+#include <gtest/gtest.h>
+
+#include "maam/feed.hpp"
+#include "maam/planner.hpp"
+
+namespace maam {
+namespace {
+
+MachineProfile reference_profile() {
+  return load_machine_profile(MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json");
+}
+
+Vec3 tilted(double tilt_deg, double azimuth_deg) {
+  const double t = deg_to_rad(tilt_deg), a = deg_to_rad(azimuth_deg);
+  return Vec3(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+}
+
+PrintJob one_toolpath(const std::vector<Vec3>& orientations, double spacing_mm) {
+  PrintJob job;
+  Layer layer;
+  layer.name = std::to_string(0);  // (a literal trips GCC 12's false -Wrestrict at -O3)
+  Toolpath path;
+  for (std::size_t i = 0; i < orientations.size(); ++i) {
+    Waypoint w;
+    w.position_mm = Vec3(spacing_mm * double(i), 0.0, 1.0);
+    w.orientation = orientations[i];
+    w.thickness_mm = 0.4;
+    w.id = i;
+    path.waypoints.push_back(w);
+  }
+  layer.toolpaths.push_back(path);
+  job.layers.push_back(layer);
+  job.waypoints_read = orientations.size();
+  return job;
+}
+
+TEST(Planner, TakesTheOtherSolutionWhenOneIsOutOfRange) {
+  MachineProfile profile = reference_profile();
+  profile.rotary[0].min_rad = 0.0;  // B may only tilt positive: the canonical B = -acos(nz) is out
+  std::vector<Vec3> n(10, tilted(20, 30));
+  const PlanResult r = plan(one_toolpath(n, 0.5), profile, PlannerSettings::from_profile(profile));
+  ASSERT_EQ(r.trajectory.paths.size(), 1u);
+  EXPECT_TRUE(r.summary.not_printed.empty());
+  for (const TrajectoryPoint& p : r.trajectory.paths[0].points) {
+    EXPECT_NEAR(p.axes.rotary_rad[0], deg_to_rad(20), 1e-9);
+    EXPECT_LT((p.waypoint.orientation - tilted(20, 30)).norm(), 1e-9);
+  }
+}
+
+TEST(Planner, ReportsWaypointsNoSolutionCanReachAndPrintsTheRest) {
+  MachineProfile profile = reference_profile();
+  profile.rotary[0].min_rad = deg_to_rad(-30);
+  profile.rotary[0].max_rad = deg_to_rad(30);
+  std::vector<Vec3> n{tilted(20, 0), tilted(20, 0), tilted(50, 0), tilted(20, 0), tilted(20, 0)};
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  settings.smoothing.iterations = 0;
+  const PlanResult r = plan(one_toolpath(n, 0.5), profile, settings);
+  ASSERT_EQ(r.summary.not_printed.size(), 1u);
+  EXPECT_EQ(r.summary.not_printed[0].id, 2u);
+  EXPECT_NE(r.summary.not_printed[0].reason.find("unreachable"), std::string::npos);
+  ASSERT_EQ(r.trajectory.paths.size(), 2u);  // split around the unreachable waypoint
+  EXPECT_EQ(r.trajectory.paths[0].points.size(), 2u);
+  EXPECT_EQ(r.trajectory.paths[1].points.size(), 2u);
+  EXPECT_FALSE(r.trajectory.paths[1].after_break);
+}
+
+TEST(Planner, BreaksWhereTheRotaryAxesCannotKeepUpAndResumesAtTheSameWaypoint) {
+  MachineProfile profile = reference_profile();
+  // Anchors 80 deg apart in C around one singular waypoint, 0.1 mm apart: even the minor arc needs
+  // 40 deg of C per 0.1 mm, far below 1 mm/s at 50 deg/s.
+  std::vector<Vec3> n{tilted(20, 0), tilted(20, 0), tilted(1, 40), tilted(20, 80), tilted(20, 80)};
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  settings.smoothing.iterations = 0;
+  const PlanResult r = plan(one_toolpath(n, 0.1), profile, settings);
+  ASSERT_FALSE(r.summary.breaks.empty());
+  EXPECT_TRUE(r.summary.not_printed.empty());
+  EXPECT_EQ(r.summary.waypoints_planned, 5u);
+  std::size_t segments = 0;
+  for (std::size_t k = 0; k < r.trajectory.paths.size(); ++k) {
+    const TrajectoryPath& p = r.trajectory.paths[k];
+    segments += p.points.size() - 1;
+    if (p.after_break) {
+      ASSERT_GT(k, 0u);
+      // Resumes exactly where the previous path stopped.
+      EXPECT_EQ(p.points.front().waypoint.id, r.trajectory.paths[k - 1].points.back().waypoint.id);
+    }
+    for (std::size_t i = 1; i < p.points.size(); ++i) {
+      const double length = (p.points[i].waypoint.position_mm - p.points[i - 1].waypoint.position_mm).norm();
+      const double t = segment_time_s(p.points[i - 1].axes, p.points[i].axes, length, settings.target_speed_mm_s, profile);
+      EXPECT_GE(length / t, profile.tip_speed_min_mm_s) << "segment " << i << " of path " << k;
+    }
+  }
+  EXPECT_EQ(segments, 4u);  // every segment of the toolpath is printed
+}
+
+TEST(Planner, KeepsTheSingularAxisContinuousAcrossToolpaths) {
+  MachineProfile profile = reference_profile();
+  PrintJob job = one_toolpath(std::vector<Vec3>(5, tilted(20, 170)), 0.5);
+  job.layers[0].toolpaths.push_back(job.layers[0].toolpaths[0]);
+  for (auto& w : job.layers[0].toolpaths[1].waypoints) w.orientation = tilted(20, -170);
+  const PlanResult r = plan(job, profile, PlannerSettings::from_profile(profile));
+  ASSERT_EQ(r.trajectory.paths.size(), 2u);
+  const double c_end = r.trajectory.paths[0].points.back().axes.rotary_rad[1];
+  const double c_start = r.trajectory.paths[1].points.front().axes.rotary_rad[1];
+  EXPECT_NEAR(std::abs(c_start - c_end), deg_to_rad(20), 1e-9);  // not 340 deg the long way round
+}
+
+}  // namespace
+}  // namespace maam
