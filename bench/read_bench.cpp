@@ -29,7 +29,6 @@ int main(int argc, char** argv) {
     maam::ThicknessOptions options;
     options.layer_folder = model / "layer";
     options.threads = threads;
-    options.platform_z_mm = up_y ? 0.0 : 0.0;
     const maam::ThicknessStats stats = maam::assign_layer_thickness(job, options, up_y);
     const auto t2 = clock::now();
     best_read = std::min(best_read, std::chrono::duration<double>(t1 - t0).count());
