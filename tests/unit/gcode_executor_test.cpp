@@ -319,5 +319,11 @@ TEST(GcodeExecutor, ReadsManyLinesQuickly) {
   EXPECT_LT(seconds, 0.3);
 }
 
+TEST(GcodeExecutor, IgnoresHomingWordsWithoutNumbers) {
+  const ExecutionStats s = run("G1 X1 F600\nG28 X Y ; park\nG4 P100\n", reference_machine(Dialect::rs274));
+  EXPECT_EQ(s.lines, 3u);
+  EXPECT_EQ(s.moves, 1u);
+}
+
 }  // namespace
 }  // namespace maam
