@@ -74,7 +74,8 @@ class Writer {
         scale_linear_(pow10(profile.precision_linear)),
         scale_rotary_(pow10(profile.precision_rotary)),
         scale_e_(pow10(profile.precision_extrusion)),
-        scale_f_(pow10(kFeedDecimals)) {
+        scale_f_(pow10(kFeedDecimals)),
+        tiny_segment_mm_(1000.0 / scale_linear_) {
     buf_.reserve(1 << 20);
     // The machine is taken to start at the zero pose with tool 0, as the re-reader assumes.
     const Vec3 tip = chain_.forward(AxisConfig{}, offset(0)).tip_mm;
@@ -160,6 +161,12 @@ class Writer {
     return written(q, tcp_ ? chain_.forward(q, offset(tool_)).tip_mm : Vec3::Zero(), tool_);
   }
 
+  //! Part-frame tip path between two written poses, as the firmware will move it.
+  double written_tip_length(const WrittenPose& a, const WrittenPose& b) const {
+    if (tcp_) return (b.tip_mm - a.tip_mm).norm();
+    return (chain_.forward(b.axes, offset(tool_)).tip_mm - chain_.forward(a.axes, offset(tool_)).tip_mm).norm();
+  }
+
   //! Tip path length between two written poses as the dialect's F sees it (tcp only).
   double feed_tip_length(const WrittenPose& a, const WrittenPose& b) const {
     return tcp_ ? (b.tip_mm - a.tip_mm).norm() : 0.0;
@@ -192,7 +199,11 @@ class Writer {
       // Filament of segments too short to write, and rounding remainders, go to the next move.
       e_carry_mm_ += filament;
       if (to.same_words(cur_)) continue;
-      const double length_mm = (pts[i].waypoint.position_mm - pts[i - 1].waypoint.position_mm).norm();
+      double length_mm = (pts[i].waypoint.position_mm - pts[i - 1].waypoint.position_mm).norm();
+      // On very short segments the rounding of the written words changes the tip path the firmware
+      // sees by a sizeable fraction: plan with the longer of the two, so neither the tip speed nor
+      // the flow exceeds what the waypoints ask for.
+      if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, written_tip_length(cur_, to));
       const double t = segment_time_s(cur_.axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
       const double feed = feed_word(cur_.axes, to.axes, feed_tip_length(cur_, to), t, profile_);
       const std::int64_t e_units = to_units(e_carry_mm_, scale_e_, "extrusion");
@@ -319,6 +330,7 @@ class Writer {
   bool g93_;
   bool rapid_g0_;
   double scale_linear_, scale_rotary_, scale_e_, scale_f_;
+  double tiny_segment_mm_;  //!< below this, word rounding is a noticeable share of a segment
   std::string buf_;
   WriteStats stats_;
   WrittenPose cur_;
