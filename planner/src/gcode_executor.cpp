@@ -21,6 +21,7 @@ namespace {
 struct Words {
   std::array<bool, 26> present{};
   std::array<double, 26> value{};
+  std::array<bool, 26> flag{};            //!< present without a value ("G28 X Y")
   std::array<double, 8> g{};
   int g_count = 0;
 
@@ -99,7 +100,14 @@ void parse_words(std::string_view s, std::size_t line, Words& w) {
     }
     if (!is_letter(*p)) fail(line, std::string("unexpected character '") + *p + "' where a word letter was expected");
     const char letter = upper(*p++);
+    const char* after_letter = p;
     while (p < end && is_space(*p)) ++p;
+    // A letter standing alone is a flag word (Marlin's "G28 X Y"); moves refuse it when they use it.
+    if (letter != 'G' && (p == end || (p > after_letter && is_letter(*p)))) {
+      w.present[std::size_t(letter - 'A')] = true;
+      w.flag[std::size_t(letter - 'A')] = true;
+      continue;
+    }
     if (p < end && *p == '+') ++p;
     double v = 0.0;
     // Fixed notation only: G-code has no exponents, and "X10E0.5" is two words, not 10e0.
@@ -230,6 +238,7 @@ class Executor {
       if (m == 82) relative_e_ = false;
       else if (m == 83) relative_e_ = true;
     }
+    if (w.flag['T' - 'A']) fail(line, "word T needs a tool number");
     if (w.has('T')) select_tool(w.get('T'), line);
     int motion = -1;
     for (int k = 0; k < w.g_count; ++k) {
@@ -247,7 +256,7 @@ class Executor {
     for (int k = 0; k < 26; ++k) has_motion_words = has_motion_words || (w.present[std::size_t(k)] && axis_slot_[std::size_t(k)] >= 0);
     if (motion < 0 && w.g_count == 0 && linuxcnc_ && has_motion_words) motion = last_motion_;
     if (motion < 0) {
-      if (w.has('F') && !inverse_time_) feed_ = w.get('F');
+      if (w.has('F') && !w.flag['F' - 'A'] && !inverse_time_) feed_ = w.get('F');
       return;
     }
     last_motion_ = motion;
@@ -270,6 +279,11 @@ class Executor {
   }
 
   void move(int motion, const Words& w, std::size_t line) {
+    for (int k = 0; k < 26; ++k) {
+      const char letter = char('A' + k);
+      if (w.flag[std::size_t(k)] && (axis_slot_[std::size_t(k)] >= 0 || letter == 'E' || letter == 'F'))
+        fail(line, std::string("word ") + letter + " of a move needs a number");
+    }
     AxisConfig to = q_;
     Vec3 tip_to = tip_;
     Vec3& linear_words = tcp_ ? tip_to : to.linear_mm;

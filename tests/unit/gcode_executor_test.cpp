@@ -156,6 +156,27 @@ INSTANTIATE_TEST_SUITE_P(AllDialects, GcodeRoundTrip,
                          testing::Values(Dialect::rs274, Dialect::inverse_time, Dialect::rrf_combined,
                                          Dialect::marlin, Dialect::tcp));
 
+TEST(GcodeRoundTripShort, RoundingOfTinySegmentsDoesNotSpeedTheTipUp) {
+  const MachineProfile m = reference_machine(Dialect::rs274);
+  // 0.12 mm of waypoint path is written as 0.2 um of X: planned on the waypoints alone, the
+  // firmware would move the tip at 33 mm/s.
+  MachineTrajectory traj;
+  TrajectoryPath path;
+  for (double x : {10.0, 10.00004, 10.00016, 12.0}) {
+    TrajectoryPoint p;
+    p.axes.linear_mm = Vec3(x, 0.0, 20.0);
+    p.waypoint.position_mm = m.chain().forward(p.axes, Vec3::Zero()).tip_mm;
+    p.waypoint.thickness_mm = 0.3;
+    path.points.push_back(p);
+  }
+  traj.paths.push_back(path);
+  std::ostringstream out;
+  write_gcode(out, traj, m, {});
+  const ExecutionStats s = run(out.str(), m, true);
+  EXPECT_EQ(s.above_band, 0u);
+  for (const auto& seg : s.segments) EXPECT_LE(seg.tip_speed_mm_s, 20.0 * (1 + 1e-6)) << seg.line;
+}
+
 TEST(GcodeExecutor, CountsSegmentsOutsideTheBand) {
   const MachineProfile m = reference_machine(Dialect::rs274);
   // At the zero pose the part frame is the machine frame shifted by the part origin.
@@ -216,6 +237,8 @@ TEST(GcodeExecutor, BadNumberNamesTheLine) {
   EXPECT_NE(msg.find("Y"), std::string::npos) << msg;
   EXPECT_NE(message_of("G1 X1.2.3 F600\n", m).find("line 1"), std::string::npos);
   EXPECT_NE(message_of("G1 X1 F\n", m).find("line 1"), std::string::npos);
+  EXPECT_NE(message_of("M83\nG1 X Y1 E1 F600\n", m).find("line 2"), std::string::npos);
+  EXPECT_NE(message_of("G28XY\n", m).find("line 1"), std::string::npos);
 }
 
 TEST(GcodeExecutor, RejectsWhatItCannotModel) {
@@ -237,7 +260,7 @@ TEST(GcodeExecutor, CommentsAndUnknownCommandsAreIgnored) {
       "M83\n"
       "M117 Printing, 5 axes: E=mc2\n"
       "M104 S210 ; nozzle\n"
-      "G28\n"
+      "G28 X Y ; home two axes\n"
       "S1000 M3\n"
       "G1 X5 E1 F600 ; E9\n"
       "(E7) G1 X10 E1 (F1) F600\r\n"
