@@ -228,15 +228,7 @@ class Executor {
       while (j < s.size() && s[j] >= '0' && s[j] <= '9') m = m * 10 + (s[j++] - '0');
       if (j == i + 1 || (j < s.size() && !is_space(s[j]) && !is_letter(s[j]))) return;
       if (m != 82 && m != 83 && m != 6) return;
-    } else if (first == 'G') {
-      // Moves, arcs (rejected below) and modes are parsed; other G codes (G28 X Y, G4 P...) may
-      // carry words without numbers and do not take part in the print.
-      std::size_t j = i + 1;
-      int g = 0;
-      while (j < s.size() && s[j] >= '0' && s[j] <= '9') g = g * 10 + (s[j++] - '0');
-      const bool modelled = g <= 3 || (g >= 90 && g <= 94);
-      if (j == i + 1 || (j < s.size() && s[j] == '.') || !modelled) return;
-    } else if (first != 'T' && !(is_letter(first) && (is_axis(first) || first == 'E' || first == 'F'))) {
+    } else if (first != 'G' && first != 'T' && !(is_letter(first) && (is_axis(first) || first == 'E' || first == 'F'))) {
       return;  // other words (S, O, ...) start commands this reader does not model
     }
     Words w;
