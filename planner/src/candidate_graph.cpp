@@ -14,7 +14,7 @@ double rotary_distance(const std::array<double, 2>& a, const std::array<double, 
   return d;
 }
 
-std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
+std::vector<int> shortest_path(std::span<const CandidateColumn> columns,
                                const std::array<double, 2>& start_rotary_rad,
                                const std::array<bool, 2>& continuous, const EdgeFilter& edge_ok) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -22,7 +22,10 @@ std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
   for (const auto& column : columns)
     if (column.empty()) return {};
 
-  std::vector<std::vector<int>> back(columns.size());
+  // Back-pointers in one flat array: column i's nodes start at offset[i].
+  std::vector<std::size_t> offset(columns.size() + 1, 0);
+  for (std::size_t i = 0; i < columns.size(); ++i) offset[i + 1] = offset[i] + columns[i].size();
+  std::vector<int> back(offset.back(), -1);
   std::vector<double> cost(columns[0].size());
   for (std::size_t j = 0; j < columns[0].size(); ++j)
     cost[j] = rotary_distance(start_rotary_rad, columns[0][j].rotary_rad, continuous);
@@ -32,7 +35,7 @@ std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
     const CandidateColumn& from = columns[i - 1];
     const CandidateColumn& to = columns[i];
     next.assign(to.size(), kInf);
-    back[i].assign(to.size(), -1);
+    int* back_i = back.data() + offset[i];
     for (std::size_t b = 0; b < to.size(); ++b) {
       for (std::size_t a = 0; a < from.size(); ++a) {
         if (cost[a] == kInf) continue;
@@ -40,7 +43,7 @@ std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
         const double c = cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous);
         if (c < next[b]) {  // strict: the lower predecessor index wins ties
           next[b] = c;
-          back[i][b] = int(a);
+          back_i[b] = int(a);
         }
       }
     }
@@ -54,7 +57,7 @@ std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
 
   std::vector<int> path(columns.size());
   path.back() = best;
-  for (std::size_t i = columns.size() - 1; i > 0; --i) path[i - 1] = back[i][std::size_t(path[i])];
+  for (std::size_t i = columns.size() - 1; i > 0; --i) path[i - 1] = back[offset[i] + std::size_t(path[i])];
   return path;
 }
 

@@ -33,26 +33,30 @@ class MachineModel {
   //! Every in-range representative of the IK solutions of `n` at `p` for `tool`.
   void candidates(const Vec3& p, const Vec3& n, int tool, double hint_rad, int variant,
                   CandidateColumn& out) const {
+    constexpr int kMaxTurns = 8;  // representatives of one angle inside a limited range
     const OrientationSolutions s = chain_.inverse_orientation(n, hint_rad);
     for (int k = 0; k < s.count; ++k) {
-      std::array<std::vector<double>, 2> values;
+      std::array<std::array<double, kMaxTurns>, 2> values{};
+      std::array<int, 2> count{0, 0};
       for (std::size_t a = 0; a < 2; ++a) {
         const RotaryAxis& axis = profile_.rotary[a];
         const double v = s.rotary_rad[std::size_t(k)][a];
         if (axis.continuous) {
-          values[a].push_back(v);
+          values[a][0] = v;
+          count[a] = 1;
           continue;
         }
         // Limited axes: every turn of the principal value that lies in the range.
-        double first = v - 2.0 * kPi * std::ceil((v - axis.min_rad) / (2.0 * kPi) - kAngleEps);
-        for (double x = first; x <= axis.max_rad + kAngleEps; x += 2.0 * kPi)
-          if (x >= axis.min_rad - kAngleEps) values[a].push_back(std::clamp(x, axis.min_rad, axis.max_rad));
+        const double first = v - 2.0 * kPi * std::ceil((v - axis.min_rad) / (2.0 * kPi) - kAngleEps);
+        for (double x = first; x <= axis.max_rad + kAngleEps && count[a] < kMaxTurns; x += 2.0 * kPi)
+          if (x >= axis.min_rad - kAngleEps) values[a][std::size_t(count[a]++)] = std::clamp(x, axis.min_rad, axis.max_rad);
       }
-      for (double v0 : values[0])
-        for (double v1 : values[1]) {
-          const std::array<double, 2> r{v0, v1};
-          if (!linear_in_range(chain_.linear_for(p, r, tool_offset(tool)))) continue;
-          out.push_back({r, variant});
+      for (int i0 = 0; i0 < count[0]; ++i0)
+        for (int i1 = 0; i1 < count[1]; ++i1) {
+          const std::array<double, 2> r{values[0][std::size_t(i0)], values[1][std::size_t(i1)]};
+          const Vec3 xyz = chain_.linear_for(p, r, tool_offset(tool));
+          if (!linear_in_range(xyz)) continue;
+          out.push_back({r, xyz, variant});
         }
     }
   }
@@ -108,6 +112,13 @@ class Planner {
   }
 
  private:
+  //! What the planner settled on for one waypoint.
+  struct Choice {
+    CandidateNode node;                   //!< rotary (not yet unwrapped) and linear axes
+    Vec3 orientation = Vec3::UnitZ();     //!< the nozzle axis those rotary values give
+  };
+  using Choices = std::vector<std::optional<Choice>>;
+
   void plan_toolpath(std::size_t l, std::size_t t, const Toolpath& path, int tool) {
     const std::size_t n = path.waypoints.size();
     if (n == 0) return;
@@ -120,7 +131,7 @@ class Planner {
       if (model_.chain().singular_angle(orientation[i]) <= settings_.singular_angle_rad)
         ++result_.summary.singular_waypoints;
 
-    std::vector<std::optional<std::array<double, 2>>> chosen(n);
+    Choices chosen(n);
     if (settings_.strategy == Strategy::baseline) {
       choose_baseline(path, orientation, tool, chosen);
     } else {
@@ -135,57 +146,60 @@ class Planner {
   }
 
   //! Shortest path over the IK candidates, per stretch of reachable waypoints.
-  void choose_shortest_path(const Toolpath& path, const std::vector<Vec3>& orientation, int tool,
-                            std::vector<std::optional<std::array<double, 2>>>& chosen) {
+  void choose_shortest_path(const Toolpath& path, const std::vector<Vec3>& orientation, int tool, Choices& chosen) {
     const std::size_t n = path.waypoints.size();
     const int sa = model_.chain().singular_axis();
-    std::vector<CandidateColumn> columns(n);
+    if (columns_.size() < n) columns_.resize(n);  // reused across toolpaths: no allocation per waypoint
     for (std::size_t i = 0; i < n; ++i) {
-      model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)],
-                        0, columns[i]);
+      CandidateColumn& column = columns_[i];
+      column.clear();
+      model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)], 0,
+                        column);
       if (settings_.validity) {
-        std::erase_if(columns[i], [&](const CandidateNode& node) {
-          const CandidatePose pose{&path.waypoints[i], model_.config(path.waypoints[i].position_mm, node.rotary_rad, tool), tool};
-          return !settings_.validity->is_valid(pose);
+        std::erase_if(column, [&](const CandidateNode& node) {
+          return !settings_.validity->is_valid(pose(path.waypoints[i], node, tool));
         });
       }
-      result_.summary.nodes += columns[i].size();
+      result_.summary.nodes += column.size();
     }
     EdgeFilter edge_ok;
     if (settings_.motion) {
       edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
-        const Waypoint& wa = path.waypoints[column];
-        const Waypoint& wb = path.waypoints[column + 1];
-        return settings_.motion->check_motion({&wa, model_.config(wa.position_mm, a.rotary_rad, tool), tool},
-                                              {&wb, model_.config(wb.position_mm, b.rotary_rad, tool), tool});
+        return settings_.motion->check_motion(pose(path.waypoints[column], a, tool),
+                                              pose(path.waypoints[column + 1], b, tool));
       };
     }
     std::array<double, 2> start = machine_rotary_;
     for (std::size_t i = 0; i < n;) {
-      if (columns[i].empty()) {
+      if (columns_[i].empty()) {
         not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
         ++i;
         continue;
       }
       std::size_t end = i;
-      while (end < n && !columns[end].empty()) ++end;
-      std::vector<CandidateColumn> stretch(std::make_move_iterator(columns.begin() + std::ptrdiff_t(i)),
-                                           std::make_move_iterator(columns.begin() + std::ptrdiff_t(end)));
+      while (end < n && !columns_[end].empty()) ++end;
+      const std::span<const CandidateColumn> stretch(columns_.data() + i, end - i);
       const std::vector<int> picks = shortest_path(stretch, start, model_.continuous(), edge_ok);
       if (picks.empty()) {
         for (std::size_t k = i; k < end; ++k)
           not_printed(path.waypoints[k], "no collision-free connection between candidate configurations");
       } else {
-        for (std::size_t k = i; k < end; ++k) chosen[k] = stretch[k - i][std::size_t(picks[k - i])].rotary_rad;
-        start = *chosen[end - 1];
+        for (std::size_t k = i; k < end; ++k) chosen[k] = Choice{stretch[k - i][std::size_t(picks[k - i])], orientation[k]};
+        start = chosen[end - 1]->node.rotary_rad;
       }
       i = end;
     }
   }
 
+  CandidatePose pose(const Waypoint& w, const CandidateNode& node, int tool) const {
+    AxisConfig q;
+    q.linear_mm = node.linear_mm;
+    q.rotary_rad = node.rotary_rad;
+    return {&w, q, tool};
+  }
+
   //! The comparison strategy: canonical IK, B and C held inside singular regions.
-  void choose_baseline(const Toolpath& path, const std::vector<Vec3>& orientation, int tool,
-                       std::vector<std::optional<std::array<double, 2>>>& chosen) {
+  void choose_baseline(const Toolpath& path, const std::vector<Vec3>& orientation, int tool, Choices& chosen) {
     const std::size_t n = path.waypoints.size();
     const KinematicChain& chain = model_.chain();
     const int sa = chain.singular_axis();
@@ -199,11 +213,13 @@ class Planner {
     if (first_regular)
       previous = model_.unwrap(canonical_solution(chain, orientation[*first_regular], previous[std::size_t(sa)]),
                                previous);
+    CandidateColumn column;
     for (std::size_t i = 0; i < n; ++i) {
       std::array<double, 2> r = previous;  // held inside singular regions
       if (!singular[i]) r = model_.unwrap(canonical_solution(chain, orientation[i], previous[std::size_t(sa)]), previous);
-      CandidateColumn column;
-      model_.candidates(path.waypoints[i].position_mm, chain.orientation(r), tool, r[std::size_t(sa)], 0, column);
+      const Vec3 held = chain.orientation(r);
+      column.clear();
+      model_.candidates(path.waypoints[i].position_mm, held, tool, r[std::size_t(sa)], 0, column);
       // Keep the held/canonical solution when it is in range, else any in-range one.
       const CandidateNode* pick = nullptr;
       for (const CandidateNode& node : column)
@@ -213,15 +229,14 @@ class Planner {
         not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
         continue;
       }
-      chosen[i] = model_.unwrap(pick->rotary_rad, previous);
-      previous = *chosen[i];
+      chosen[i] = Choice{*pick, held};
+      previous = model_.unwrap(pick->rotary_rad, previous);
     }
   }
 
   //! Turns the chosen configurations into trajectory paths, breaking where the axes cannot keep the
-  //! tip inside the speed band (singularity-aware) or at large rotary jumps (baseline).
-  void emit(std::size_t l, std::size_t t, const Toolpath& path, int tool,
-            const std::vector<std::optional<std::array<double, 2>>>& chosen) {
+  //! tip inside the speed band (singularity-aware) or at large orientation jumps (baseline).
+  void emit(std::size_t l, std::size_t t, const Toolpath& path, int tool, const Choices& chosen) {
     const MachineProfile& profile = model_.profile();
     const double v_target = settings_.target_speed_mm_s;
     const double v_break = profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin);
@@ -230,13 +245,13 @@ class Planner {
       result_.trajectory.paths.push_back({l, t, tool, after_break, {}});
       current = &result_.trajectory.paths.back();
     };
-    auto push = [&](const Waypoint& w, const std::array<double, 2>& r) {
+    auto push = [&](const Waypoint& w, const AxisConfig& q, const Vec3& n) {
       TrajectoryPoint point;
       point.waypoint = w;
-      point.waypoint.orientation = model_.chain().orientation(r);
-      point.axes = model_.config(w.position_mm, r, tool);
+      point.waypoint.orientation = n;
+      point.axes = q;
       current->points.push_back(point);
-      machine_rotary_ = r;
+      machine_rotary_ = q.rotary_rad;
     };
 
     for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
@@ -245,33 +260,40 @@ class Planner {
         continue;
       }
       const Waypoint& w = path.waypoints[i];
+      const Choice& c = *chosen[i];
+      AxisConfig q;
+      q.linear_mm = c.node.linear_mm;
       if (!current) {
+        q.rotary_rad = model_.unwrap(c.node.rotary_rad, machine_rotary_);
         start_path(false);
-        push(w, model_.unwrap(*chosen[i], machine_rotary_));
+        current->points.reserve(path.waypoints.size() - i);
+        push(w, q, c.orientation);
         ++result_.summary.waypoints_planned;
         continue;
       }
       const TrajectoryPoint prev = current->points.back();  // copied: a break appends a new path
-      const std::array<double, 2> r = model_.unwrap(*chosen[i], prev.axes.rotary_rad);
-      const AxisConfig q = model_.config(w.position_mm, r, tool);
+      q.rotary_rad = model_.unwrap(c.node.rotary_rad, prev.axes.rotary_rad);
       const double length = (w.position_mm - prev.waypoint.position_mm).norm();
       const double time = segment_time_s(prev.axes, q, length, v_target, profile);
       const double speed = time > 0.0 ? length / time : v_target;
       bool needs_break = false;
       if (settings_.strategy == Strategy::baseline) {
-        const double turn = std::acos(std::clamp(prev.waypoint.orientation.dot(model_.chain().orientation(r)), -1.0, 1.0));
+        const double turn = std::acos(std::clamp(prev.waypoint.orientation.dot(c.orientation), -1.0, 1.0));
         needs_break = turn > settings_.baseline_break_angle_rad;
       } else {
         needs_break = speed < v_break;
       }
       if (needs_break) {
         result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
-        const Waypoint resume = path.waypoints[i - 1];
-        const std::array<double, 2> r_resume = resume_rotary(prev, q, length, r, tool);
+        const std::array<double, 2> r_resume = resume_rotary(prev, q, length, tool);
+        AxisConfig resume;
+        resume.rotary_rad = r_resume;
+        resume.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
         start_path(true);
-        push(resume, r_resume);
+        current->points.reserve(path.waypoints.size() - i + 1);
+        push(path.waypoints[i - 1], resume, model_.chain().orientation(r_resume));
       }
-      push(w, r);
+      push(w, q, c.orientation);
       ++result_.summary.waypoints_planned;
     }
   }
@@ -279,18 +301,19 @@ class Planner {
   //! Where the rotary axes restart after a break at `prev`: as close to the arrival as lets the
   //! segment to `next` run at the target speed, or at `next`'s values when even that is too slow.
   std::array<double, 2> resume_rotary(const TrajectoryPoint& prev, const AxisConfig& next, double length,
-                                      const std::array<double, 2>& r_next, int tool) const {
+                                      int tool) const {
     const MachineProfile& profile = model_.profile();
     const double budget_s = length / settings_.target_speed_mm_s;
-    std::array<double, 2> r = r_next;
+    std::array<double, 2> r = next.rotary_rad;
     for (std::size_t a = 0; a < 2; ++a) {
       const double allowed = profile.rotary[a].max_speed_rad_s * budget_s;
-      const double delta = r_next[a] - prev.axes.rotary_rad[a];
-      r[a] = r_next[a] - std::clamp(delta, -allowed, allowed);
+      const double delta = next.rotary_rad[a] - prev.axes.rotary_rad[a];
+      r[a] = next.rotary_rad[a] - std::clamp(delta, -allowed, allowed);
     }
     const AxisConfig q = model_.config(prev.waypoint.position_mm, r, tool);
     const double time = segment_time_s(q, next, length, settings_.target_speed_mm_s, profile);
-    if (time > 0.0 && length / time < profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin)) return r_next;
+    if (time > 0.0 && length / time < profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin))
+      return next.rotary_rad;
     return r;
   }
 
@@ -303,6 +326,7 @@ class Planner {
   PlannerSettings settings_;
   PlanResult result_;
   std::array<double, 2> machine_rotary_{0.0, 0.0};
+  std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
 };
 
 }  // namespace

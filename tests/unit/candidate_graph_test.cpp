@@ -76,7 +76,10 @@ TEST(CandidateGraph, WindingAwareDistanceAndTies) {
   EXPECT_NEAR(rotary_distance({0.0, deg_to_rad(179)}, {0.0, deg_to_rad(-179)}, continuous), deg_to_rad(2), 1e-12);
   EXPECT_NEAR(rotary_distance({deg_to_rad(179), 0.0}, {deg_to_rad(-179), 0.0}, continuous), deg_to_rad(358), 1e-12);
   // Two equal-cost nodes: the lower index wins, every time.
-  std::vector<CandidateColumn> columns{{{{0.0, 0.1}, 0}, {{0.0, -0.1}, 0}}};
+  CandidateNode a, b;
+  a.rotary_rad = {0.0, 0.1};
+  b.rotary_rad = {0.0, -0.1};
+  std::vector<CandidateColumn> columns{{a, b}};
   for (int i = 0; i < 3; ++i) EXPECT_EQ(shortest_path(columns, {0.0, 0.0}, continuous), std::vector<int>{0});
   columns.push_back({});
   EXPECT_TRUE(shortest_path(columns, {0.0, 0.0}, continuous).empty());

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "maam/kinematics.hpp"
@@ -15,6 +16,7 @@ namespace maam {
 
 struct CandidateNode {
   std::array<double, 2> rotary_rad{};     //!< principal values for continuous axes, absolute otherwise
+  Vec3 linear_mm = Vec3::Zero();          //!< linear axes that put the tip on the waypoint [mm]
   int variant = 0;                        //!< which candidate orientation of the waypoint it solves
 };
 
@@ -30,7 +32,7 @@ using EdgeFilter = std::function<bool(std::size_t column, const CandidateNode& f
 //! Index of the chosen node per column; empty when some column is empty or no path exists.
 //! The first column's nodes cost their distance from `start_rotary_rad`. Ties go to the lower
 //! node index, so the result is deterministic. O(sum |N_i||N_i+1|) time, O(sum |N_i|) memory.
-std::vector<int> shortest_path(const std::vector<CandidateColumn>& columns,
+std::vector<int> shortest_path(std::span<const CandidateColumn> columns,
                                const std::array<double, 2>& start_rotary_rad,
                                const std::array<bool, 2>& continuous, const EdgeFilter& edge_ok = {});
 
