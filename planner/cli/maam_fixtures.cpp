@@ -3,6 +3,8 @@
 #include <cstdio>
 
 #include "maam/error.hpp"
+#include "maam/machine_meshes.hpp"
+#include "maam/mesh.hpp"
 #include "maam/sample_shapes.hpp"
 
 int main(int argc, char** argv) {
@@ -14,8 +16,18 @@ int main(int argc, char** argv) {
   dome->add_option("folder", folder, "output folder (gets waypoint/ and layer/)")->required();
   dome->add_option("--layers", options.layers, "number of layers")->check(CLI::Range(1, 1000));
   dome->add_option("--radius", options.radius_mm, "footprint radius [mm]")->check(CLI::PositiveNumber);
+  auto* meshes = app.add_subcommand("reference-meshes", "the reference machine's head and platform meshes");
+  std::filesystem::path mesh_folder;
+  meshes->add_option("folder", mesh_folder, "output folder (gets reference_head.obj, reference_platform.obj)")->required();
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*meshes) {
+      std::filesystem::create_directories(mesh_folder);
+      maam::save_obj(maam::make_head_mesh({}), mesh_folder / "reference_head.obj");
+      maam::save_obj(maam::make_platform_mesh({}), mesh_folder / "reference_platform.obj");
+      std::printf("maam-fixtures: wrote the reference meshes to %s\n", mesh_folder.string().c_str());
+      return 0;
+    }
     const maam::SampleModel model = maam::make_dome(options);
     maam::write_reference_model(model, folder);
     std::printf("maam-fixtures: wrote %zu waypoints in %zu layers to %s\n", model.job.waypoint_count(),
