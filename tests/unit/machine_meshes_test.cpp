@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "maam/machine_meshes.hpp"
+#include "maam/mesh.hpp"
 
 namespace {
 
@@ -174,4 +175,16 @@ TEST(MachineMeshes, ShippedReferenceMeshesMatchTheGenerator) {
   EXPECT_EQ(count_lines_starting(dir / "reference_head.obj", "f "), head.triangles.size());
   EXPECT_EQ(count_lines_starting(dir / "reference_platform.obj", "v "), platform.vertices.size());
   EXPECT_EQ(count_lines_starting(dir / "reference_platform.obj", "f "), platform.triangles.size());
+  // Byte for byte: `maam-fixtures reference-meshes machine_profiles/meshes` reproduces them.
+  const auto scratch = std::filesystem::temp_directory_path() / "maam_reference_meshes_check";
+  std::filesystem::create_directories(scratch);
+  maam::save_obj(head, scratch / "head.obj");
+  maam::save_obj(platform, scratch / "platform.obj");
+  auto bytes = [](const std::filesystem::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(scratch / "head.obj"), bytes(dir / "reference_head.obj"));
+  EXPECT_EQ(bytes(scratch / "platform.obj"), bytes(dir / "reference_platform.obj"));
+  std::filesystem::remove_all(scratch);
 }
