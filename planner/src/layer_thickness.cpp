@@ -22,7 +22,8 @@ constexpr float kRayNear_mm = 1e-4f;  // skips the surface the ray starts on, no
 
 struct Device {
   explicit Device(unsigned threads) {
-    const std::string config = "threads=" + std::to_string(threads);
+    // Huge pages for the BVH: page faults are a large share of a one-shot build.
+    const std::string config = "threads=" + std::to_string(threads) + ",hugepages=1";
     device = rtcNewDevice(config.c_str());
     if (!device) throw std::runtime_error("Embree: cannot create a device");
   }

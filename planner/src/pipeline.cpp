@@ -31,6 +31,34 @@ struct StrategyOutput {
   double plan_s = 0, write_s = 0, verify_s = 0;
 };
 
+//! Output stream appending to a string reserved up front, so the text is neither regrown nor copied.
+class StringSink : public std::streambuf {
+ public:
+  explicit StringSink(std::string& text) : text_(text) {}
+
+ protected:
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    text_.append(s, std::size_t(n));
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    if (!traits_type::eq_int_type(c, traits_type::eof())) text_.push_back(traits_type::to_char_type(c));
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  std::string& text_;
+};
+
+//! Input stream over a string without copying it.
+class StringSource : public std::streambuf {
+ public:
+  explicit StringSource(const std::string& text) {
+    char* begin = const_cast<char*>(text.data());  // read-only use: get area only
+    setg(begin, begin, begin + text.size());
+  }
+};
+
 StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile,
                                  const PlannerSettings& settings, const std::vector<std::string>& header) {
   StrategyOutput out;
@@ -38,12 +66,17 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   out.plan = plan(job, profile, settings);
   out.plan_s = seconds_since(t);
   t = Clock::now();
-  std::ostringstream text;
+  std::size_t points = 0;
+  for (const TrajectoryPath& path : out.plan.trajectory.paths) points += path.points.size() + 8;
+  out.gcode.reserve(72 * points + 4096);  // a printing line is about 70 bytes
+  StringSink sink(out.gcode);
+  std::ostream text(&sink);
   out.written = write_gcode(text, out.plan.trajectory, profile, header);
-  out.gcode = std::move(text).str();
+  text.flush();
   out.write_s = seconds_since(t);
   t = Clock::now();
-  std::istringstream in(out.gcode);
+  StringSource source(out.gcode);
+  std::istream in(&source);
   out.executed = execute_gcode(in, profile);
   out.verify_s = seconds_since(t);
   return out;

@@ -16,6 +16,8 @@ struct ModelCase {
   UpAxis up;
 };
 
+void PrintTo(const ModelCase& m, std::ostream* os) { *os << m.name; }
+
 class ReferenceModel : public ::testing::TestWithParam<ModelCase> {};
 
 TEST_P(ReferenceModel, PlansInsideTheBandWithoutLosingWaypoints) {
