@@ -1,5 +1,6 @@
 # Benchmarks are built with the project but run only on request (bench/README.md).
-add_executable(maam-bench-plan plan_bench.cpp)
+add_executable(maam-bench-plan plan_bench.cpp ${PROJECT_SOURCE_DIR}/planner/cli/process_heap.cpp)
+target_include_directories(maam-bench-plan PRIVATE ${PROJECT_SOURCE_DIR}/planner/cli)
 target_link_libraries(maam-bench-plan PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(maam-bench-read read_bench.cpp)

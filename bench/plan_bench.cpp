@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "maam/pipeline.hpp"
+#include "process_heap.hpp"
 
 namespace {
 
@@ -37,6 +38,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  maam::cli::use_huge_page_heap();  // the same heap set-up as maam-plan
   CLI::App app{"End-to-end planning benchmark over the reference models"};
   int repeat = 5;
   std::string output;

@@ -9,7 +9,7 @@ target_link_libraries(maam_planner
 target_compile_definitions(maam_planner PRIVATE
   MAAM_VERSION="${PROJECT_VERSION}" MAAM_DATA_DIR="${MAAM_DATA_DIR}")
 
-add_executable(maam-plan cli/maam_plan.cpp)
+add_executable(maam-plan cli/maam_plan.cpp cli/process_heap.cpp)
 target_link_libraries(maam-plan PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt)
 install(TARGETS maam-plan RUNTIME DESTINATION bin)
 

@@ -1,6 +1,5 @@
 // maam-plan: curved-layer waypoints in, 5-axis G-code and a plan report out.
 #include <CLI/CLI.hpp>
-#include <malloc.h>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -8,6 +7,7 @@
 #include "maam/error.hpp"
 #include "maam/pipeline.hpp"
 #include "maam/version.hpp"
+#include "process_heap.hpp"
 
 namespace {
 
@@ -21,10 +21,8 @@ void write_file(const std::filesystem::path& path, const std::string& text, cons
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Stages allocate and free large buffers one after the other: keep freed memory in the heap for
-  // the next stage instead of returning it to the kernel and faulting fresh pages in again.
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  maam::cli::use_huge_page_heap();
+
   CLI::App app{"Plans curved-layer toolpaths for a 5-axis printer: singularity-aware machine axes, "
                "per-segment feed and extrusion, G-code in the machine's dialect."};
   app.set_version_flag("--version", std::string("maam-plan ") + maam::version());
