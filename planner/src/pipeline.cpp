@@ -1,6 +1,7 @@
 #include "maam/pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -196,6 +197,9 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                     SingularRunKind::minor_arc, SingularRunKind::flip})
     runs_by_kind[to_string(kind)] = 0;
   for (const SingularRunRecord& r : summary.singular_runs) runs_by_kind[to_string(r.kind)] = runs_by_kind[to_string(r.kind)].get<int>() + 1;
+  json runs = json::array();  // compact rows: [layer, first waypoint id, last waypoint id, kind]
+  for (const SingularRunRecord& r : summary.singular_runs)
+    runs.push_back({job.layers[r.layer].name, r.first_id, r.last_id, to_string(r.kind)});
   json breaks = json::array();
   for (const BreakRecord& b : summary.breaks)
     breaks.push_back({{"layer", job.layers[b.layer].name}, {"waypoint_id", b.waypoint_id},
@@ -212,10 +216,10 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   report["machine"] = {{"name", profile.name}, {"profile", profile_file.string()},
                        {"dialect", to_string(profile.dialect)}};
   report["settings"] = {{"strategy", options.baseline_output ? "baseline" : "singularity_aware"},
-                        {"singular_angle_deg", rad_to_deg(settings.singular_angle_rad)},
+                        {"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
                         {"target_speed_mm_s", settings.target_speed_mm_s},
                         {"smoothing", {{"weight", settings.smoothing.weight}, {"iterations", settings.smoothing.iterations}}},
-                        {"baseline_break_angle_deg", rad_to_deg(settings.baseline_break_angle_rad)}};
+                        {"baseline_break_angle_deg", std::round(rad_to_deg(settings.baseline_break_angle_rad) * 1e9) / 1e9}};
   report["collision"] = {{"enabled", false}, {"note", "collision checking was off (--no-collision)"}};
   report["waypoints"] = {{"read", job.waypoints_read},
                          {"kept", kept},
@@ -234,7 +238,9 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                          {"triangles", thickness_stats.triangles}};
   report["singular"] = {{"waypoints", summary.singular_waypoints},
                         {"runs", summary.singular_runs.size()},
-                        {"by_kind", runs_by_kind}};
+                        {"by_kind", runs_by_kind},
+                        {"list_columns", {"layer", "first_id", "last_id", "kind"}},
+                        {"list", runs}};
   report["breaks"] = {{"count", summary.breaks.size()},
                       {"per_1000_waypoints", kept ? 1000.0 * double(summary.breaks.size()) / double(kept) : 0.0},
                       {"list", breaks}};
