@@ -6,11 +6,12 @@ file(GLOB MAAM_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/reference/*.cpp)
 add_executable(maam_tests ${MAAM_TEST_SOURCES})
 target_link_libraries(maam_tests PRIVATE maam::planner maam_warnings GTest::gtest GTest::gtest_main fmt::fmt
   nlohmann_json::nlohmann_json)
-target_include_directories(maam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e)
+target_include_directories(maam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(maam_tests PRIVATE
   MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MAAM_BINARY_DIR="${PROJECT_BINARY_DIR}"

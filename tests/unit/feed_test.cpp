@@ -1,4 +1,5 @@
 #include "maam/feed.hpp"
+#include "test_machines.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,24 +9,7 @@
 namespace maam {
 namespace {
 
-MachineProfile feed_machine(Dialect dialect) {
-  MachineProfile m;
-  m.linear[0] = {'X', -200, 200, 133.33, 1000};
-  m.linear[1] = {'Y', -200, 200, 100.0, 1000};
-  m.linear[2] = {'Z', -200, 200, 100.0, 1000};
-  m.rotary[0].letter = 'B';
-  m.rotary[0].direction = Vec3::UnitY();
-  m.rotary[0].min_rad = deg_to_rad(-100);
-  m.rotary[0].max_rad = deg_to_rad(100);
-  m.rotary[0].max_speed_rad_s = deg_to_rad(50);
-  m.rotary[1].letter = 'C';
-  m.rotary[1].direction = Vec3::UnitZ();
-  m.rotary[1].continuous = true;
-  m.rotary[1].max_speed_rad_s = deg_to_rad(50);
-  m.part_origin_mm = Vec3(0, 0, 40.5);
-  m.dialect = dialect;
-  return m;
-}
+MachineProfile feed_machine(Dialect dialect) { return test::reference_machine(dialect); }
 
 AxisConfig config(double x, double y, double z, double b_deg, double c_deg) {
   AxisConfig q;

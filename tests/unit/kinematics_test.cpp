@@ -1,22 +1,12 @@
 #include <gtest/gtest.h>
 
 #include "maam/kinematics.hpp"
+#include "test_machines.hpp"
 
 namespace maam {
 namespace {
 
-KinematicChain reference_chain() {
-  RotaryAxis b;
-  b.letter = 'B';
-  b.direction = Vec3::UnitY();
-  b.min_rad = deg_to_rad(-100);
-  b.max_rad = deg_to_rad(100);
-  RotaryAxis c;
-  c.letter = 'C';
-  c.direction = Vec3::UnitZ();
-  c.continuous = true;
-  return KinematicChain({b, c}, Vec3(0, 0, 40.5));
-}
+using test::reference_chain;
 
 TEST(Kinematics, ReferenceMatchesDatasetClosedForm) {
   const KinematicChain chain = reference_chain();

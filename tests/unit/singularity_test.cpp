@@ -2,20 +2,12 @@
 
 #include "maam/singularity.hpp"
 #include "maam/smoothing.hpp"
+#include "test_machines.hpp"
 
 namespace maam {
 namespace {
 
-KinematicChain reference_chain() {
-  RotaryAxis b;
-  b.letter = 'B';
-  b.direction = Vec3::UnitY();
-  RotaryAxis c;
-  c.letter = 'C';
-  c.direction = Vec3::UnitZ();
-  c.continuous = true;
-  return KinematicChain({b, c}, Vec3(0, 0, 40.5));
-}
+using test::reference_chain;
 
 //! Nozzle tilted `tilt_deg` from vertical towards azimuth `azimuth_deg`.
 Vec3 tilted(double tilt_deg, double azimuth_deg) {
