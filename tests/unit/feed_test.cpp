@@ -1,15 +1,16 @@
 #include "maam/feed.hpp"
-#include "test_machines.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "test_machines.hpp"
+
 namespace maam {
 namespace {
 
-MachineProfile feed_machine(Dialect dialect) { return test::reference_machine(dialect); }
+using test::reference_machine;
 
 AxisConfig config(double x, double y, double z, double b_deg, double c_deg) {
   AxisConfig q;
@@ -22,7 +23,7 @@ constexpr Dialect kAllDialects[] = {Dialect::rs274, Dialect::inverse_time, Diale
                                     Dialect::marlin, Dialect::tcp};
 
 TEST(Feed, SegmentTimeIsTipTimeOrSlowestAxis) {
-  const MachineProfile m = feed_machine(Dialect::rs274);
+  const MachineProfile m = reference_machine(Dialect::rs274);
   // 10 mm at 20 mm/s: 0.5 s; the axes need far less.
   EXPECT_DOUBLE_EQ(segment_time_s(config(0, 0, 0, 0, 0), config(10, 0, 0, 0, 1), 10.0, 20.0, m), 0.5);
   // C turns 100 deg at 50 deg/s: 2 s, although the tip moves 1 mm only.
@@ -32,29 +33,29 @@ TEST(Feed, SegmentTimeIsTipTimeOrSlowestAxis) {
 }
 
 TEST(Feed, Rs274FeedIsLinearLengthOrRotaryDegrees) {
-  const MachineProfile m = feed_machine(Dialect::rs274);
+  const MachineProfile m = reference_machine(Dialect::rs274);
   // 3-4-5 mm in 0.25 s: 20 mm/s = 1200 mm/min; the rotaries move along but do not count.
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(3, 4, 0, 2, 2), 99.0, 0.25, m), 1200.0, 1e-9);
   // Rotary-only: sqrt(3^2 + 4^2) = 5 deg in 0.5 s = 600 deg/min.
   EXPECT_NEAR(feed_word(config(1, 1, 1, 0, 0), config(1, 1, 1, 3, 4), 99.0, 0.5, m), 600.0, 1e-9);
-  const MachineProfile marlin = feed_machine(Dialect::marlin);
+  const MachineProfile marlin = reference_machine(Dialect::marlin);
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(3, 4, 0, 2, 2), 99.0, 0.25, marlin), 1200.0, 1e-9);
 }
 
 TEST(Feed, InverseTimeFeedIsMovesPerMinute) {
-  const MachineProfile m = feed_machine(Dialect::inverse_time);
+  const MachineProfile m = reference_machine(Dialect::inverse_time);
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(3, 4, 0, 2, 2), 1.0, 0.25, m), 240.0, 1e-9);
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(0, 0, 0, 0, 90), 0.0, 2.0, m), 30.0, 1e-9);
 }
 
 TEST(Feed, RrfCombinedCountsDegreesAsMillimetres) {
-  const MachineProfile m = feed_machine(Dialect::rrf_combined);
+  const MachineProfile m = reference_machine(Dialect::rrf_combined);
   // X 3 mm and B 4 deg: a 5-unit move; in 0.5 s that is 600 per minute.
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(3, 0, 0, 4, 0), 1.0, 0.5, m), 600.0, 1e-9);
 }
 
 TEST(Feed, TcpFeedIsTipPathLength) {
-  const MachineProfile m = feed_machine(Dialect::tcp);
+  const MachineProfile m = reference_machine(Dialect::tcp);
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(30, 0, 0, 10, 0), 2.0, 0.1, m), 1200.0, 1e-9);
   // The tip stays put while the head turns: degrees per minute.
   EXPECT_NEAR(feed_word(config(0, 0, 0, 0, 0), config(0, 0, 0, 6, 8), 0.0, 1.0, m), 600.0, 1e-9);
@@ -62,7 +63,7 @@ TEST(Feed, TcpFeedIsTipPathLength) {
 
 TEST(Feed, ZeroMovesAndZeroTimesStayFinite) {
   for (Dialect d : kAllDialects) {
-    const MachineProfile m = feed_machine(d);
+    const MachineProfile m = reference_machine(d);
     const AxisConfig q = config(1, 2, 3, 4, 5);
     EXPECT_EQ(segment_time_s(q, q, 0.0, 20.0, m), 0.0);
     EXPECT_EQ(feed_word(q, q, 0.0, 0.0, m), 0.0);
@@ -80,7 +81,7 @@ TEST(Feed, FirmwareTimeInvertsFeedWordOnRandomMoves) {
   std::uniform_real_distribution<double> rot(-120.0, 120.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (Dialect d : kAllDialects) {
-    const MachineProfile m = feed_machine(d);
+    const MachineProfile m = reference_machine(d);
     for (int i = 0; i < 20000; ++i) {
       AxisConfig a = config(lin(rng), lin(rng), lin(rng), rot(rng), rot(rng));
       AxisConfig b = a;
@@ -104,7 +105,7 @@ TEST(Feed, FirmwareTimeInvertsFeedWordOnRandomMoves) {
 }
 
 TEST(Feed, FirmwareNeverBeatsTheAxisLimits) {
-  const MachineProfile m = feed_machine(Dialect::rs274);
+  const MachineProfile m = reference_machine(Dialect::rs274);
   // F asks for 1 s, but C needs 3 s for 150 deg.
   const AxisConfig a = config(0, 0, 0, 0, 0);
   const AxisConfig b = config(10, 0, 0, 0, 150);
