@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   auto* meshes = app.add_subcommand("reference-meshes", "the reference machine's head and platform meshes");
   std::filesystem::path mesh_folder;
   meshes->add_option("folder", mesh_folder, "output folder (gets reference_head.obj, reference_platform.obj)")->required();
+  auto* all_meshes = app.add_subcommand("machine-meshes", "the head and platform meshes of every shipped machine");
+  std::filesystem::path all_mesh_folder;
+  all_meshes->add_option("folder", all_mesh_folder, "output folder (machine_profiles/meshes)")->required();
   CLI11_PARSE(app, argc, argv);
   try {
     if (*meshes) {
@@ -26,6 +29,13 @@ int main(int argc, char** argv) {
       maam::save_obj(maam::make_head_mesh({}), mesh_folder / "reference_head.obj");
       maam::save_obj(maam::make_platform_mesh({}), mesh_folder / "reference_platform.obj");
       std::printf("maam-fixtures: wrote the reference meshes to %s\n", mesh_folder.string().c_str());
+      return 0;
+    }
+    if (*all_meshes) {
+      std::filesystem::create_directories(all_mesh_folder);
+      const auto shipped = maam::shipped_machine_meshes();
+      for (const maam::ShippedMesh& m : shipped) maam::save_obj(m.mesh, all_mesh_folder / m.file);
+      std::printf("maam-fixtures: wrote %zu machine meshes to %s\n", shipped.size(), all_mesh_folder.string().c_str());
       return 0;
     }
     const maam::SampleModel model = maam::make_dome(options);

@@ -34,8 +34,7 @@ double feed_distance(const AxisConfig& from, const AxisConfig& to, double tip_le
   switch (dialect) {
     case Dialect::rs274:
     case Dialect::marlin:
-      // Marlin also raises feeds to its minimum feedrate (M205 S/T); profiles for it must keep
-      // planned feeds above that floor, which is not modelled here.
+      // Marlin raises feeds to its minimum feedrate (M205 S/T): firmware_time_s's floor.
       return linear_moves(from, to) ? linear_length_mm(from, to) : rotary_length_deg(from, to);
     case Dialect::rrf_combined: {
       const double lin = linear_length_mm(from, to);
@@ -80,7 +79,7 @@ double feed_word(const AxisConfig& from, const AxisConfig& to, double tip_length
 }
 
 double firmware_time_s(const AxisConfig& from, const AxisConfig& to, double tip_length_mm,
-                       double feed, const MachineProfile& profile) {
+                       double feed, const MachineProfile& profile, double min_rate_per_s) {
   const double axis_t = axis_limited_time_s(from, to, profile);
   if (profile.dialect == Dialect::inverse_time) {
     if (axis_t <= 0.0) return 0.0;  // nothing moves: firmwares drop the move
@@ -90,7 +89,7 @@ double firmware_time_s(const AxisConfig& from, const AxisConfig& to, double tip_
   const double distance = feed_distance(from, to, tip_length_mm, profile.dialect);
   if (distance <= 0.0) return axis_t;
   if (!(feed > 0.0)) return std::numeric_limits<double>::infinity();  // firmwares refuse F0 moves
-  return std::max(distance / (feed / 60.0), axis_t);
+  return std::max(distance / std::max(feed / 60.0, min_rate_per_s), axis_t);
 }
 
 }  // namespace maam

@@ -164,7 +164,8 @@ class Executor {
         // LinuxCNC-style controllers run G0 as a rapid and continue the last motion mode on lines
         // that carry only axis words; Marlin and RepRapFirmware move G0 at F like G1.
         linuxcnc_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::inverse_time ||
-                  profile.dialect == Dialect::tcp) {
+                  profile.dialect == Dialect::tcp),
+        marlin_(profile.dialect == Dialect::marlin) {
     for (int i = 0; i < 3; ++i) axis_slot_[std::size_t(upper(profile.linear[i].letter) - 'A')] = i;
     for (int i = 0; i < 2; ++i) axis_slot_[std::size_t(upper(profile.rotary[i].letter) - 'A')] = 3 + i;
     // The machine starts at the zero pose with tool 0, as the writer assumes.
@@ -227,7 +228,7 @@ class Executor {
       int m = 0;
       while (j < s.size() && s[j] >= '0' && s[j] <= '9') m = m * 10 + (s[j++] - '0');
       if (j == i + 1 || (j < s.size() && !is_space(s[j]) && !is_letter(s[j]))) return;
-      if (m != 82 && m != 83 && m != 6) return;
+      if (m != 82 && m != 83 && m != 6 && !(m == 205 && marlin_)) return;
     } else if (first != 'G' && first != 'T' && !(is_letter(first) && (is_axis(first) || first == 'E' || first == 'F'))) {
       return;  // other words (S, O, ...) start commands this reader does not model
     }
@@ -237,6 +238,11 @@ class Executor {
       const double m = w.get('M');
       if (m == 82) relative_e_ = false;
       else if (m == 83) relative_e_ = true;
+      else if (m == 205) {  // Marlin's minimum feedrates [mm/s]: S printing, T travel
+        if (w.has('S') && !w.flag['S' - 'A']) min_feed_mm_s_ = std::max(0.0, w.get('S'));
+        if (w.has('T') && !w.flag['T' - 'A']) min_travel_feed_mm_s_ = std::max(0.0, w.get('T'));
+        return;
+      }
     }
     if (w.flag['T' - 'A']) fail(line, "word T needs a tool number");
     if (w.has('T')) select_tool(w.get('T'), line);
@@ -319,7 +325,8 @@ class Executor {
       t = axis_limited_time_s(q_, to, profile_);
     } else {
       const double tip_length_mm = (tip_to - tip_).norm();
-      t = firmware_time_s(q_, to, tip_length_mm, feed, profile_);
+      const double floor = marlin_ ? (de != 0.0 ? min_feed_mm_s_ : min_travel_feed_mm_s_) : 0.0;
+      t = firmware_time_s(q_, to, tip_length_mm, feed, profile_, floor);
       if (!std::isfinite(t)) fail(line, "move with zero feed rate");
     }
     const double t_accel = moved ? accelerated_time_s(q_, to, t, profile_) : t;
@@ -348,6 +355,7 @@ class Executor {
         stats_.segments.push_back(seg);
       }
     }
+    if (moved && options_.keep_move_ends) stats_.move_ends.push_back({tip_to, chain_.orientation(to.rotary_rad), tool_});
     q_ = to;
     tip_ = tip_to;
   }
@@ -359,6 +367,9 @@ class Executor {
   KinematicChain chain_;
   bool tcp_;
   bool linuxcnc_;
+  bool marlin_;
+  double min_feed_mm_s_ = 0.0;         // Marlin's defaults until M205 says otherwise
+  double min_travel_feed_mm_s_ = 0.0;
   std::array<int, 26> axis_slot_ = [] {
     std::array<int, 26> a{};
     a.fill(-1);

@@ -92,6 +92,14 @@ class Writer {
     // Marlin has neither G93 nor G94 and always reads F per minute.
     if (g93_) line_text("G93");
     else if (profile_.dialect != Dialect::marlin) line_text("G94");
+    // The floors the feeds were planned with, so the firmware runs them, whatever it held before.
+    if (profile_.dialect == Dialect::marlin) {
+      buf_ += "M205 S";
+      append_fixed(buf_, to_units(profile_.min_feedrate_mm_s, scale_f_, "feed"), kFeedDecimals);
+      buf_ += " T";
+      append_fixed(buf_, to_units(profile_.min_travel_feedrate_mm_s, scale_f_, "feed"), kFeedDecimals);
+      end_line();
+    }
 
     bool first = true;
     for (const auto& path : trajectory.paths) {
@@ -185,10 +193,20 @@ class Writer {
     }
   }
 
+  //! A feed too small to write would read as F0, which firmwares refuse: one unit at least.
+  std::int64_t feed_units(double feed) const { return std::max<std::int64_t>(1, to_units(feed, scale_f_, "feed")); }
+
   void append_feed(double feed) {
     buf_ += " F";
-    // A feed too small to write would read as F0, which firmwares refuse.
-    append_fixed(buf_, std::max<std::int64_t>(1, to_units(feed, scale_f_, "feed")), kFeedDecimals);
+    append_fixed(buf_, feed_units(feed), kFeedDecimals);
+  }
+
+  //! Marlin runs feeds below its floor at the floor: the time it takes for the F as written.
+  //! Other dialects take `planned_s` as planned.
+  double marlin_time_s(const WrittenPose& to, double feed, double floor_mm_s, double planned_s) const {
+    if (profile_.dialect != Dialect::marlin) return planned_s;
+    const double written = double(feed_units(feed)) / scale_f_;
+    return firmware_time_s(cur_.axes, to.axes, 0.0, written, profile_, floor_mm_s);
   }
 
   void print(const TrajectoryPath& path) {
@@ -206,6 +224,7 @@ class Writer {
       if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, written_tip_length(cur_, to));
       const double t = segment_time_s(cur_.axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
       const double feed = feed_word(cur_.axes, to.axes, feed_tip_length(cur_, to), t, profile_);
+      const double t_run = marlin_time_s(to, feed, profile_.min_feedrate_mm_s, t);
       const std::int64_t e_units = to_units(e_carry_mm_, scale_e_, "extrusion");
       const double e_mm = double(e_units) / scale_e_;
       e_carry_mm_ -= e_mm;
@@ -219,7 +238,7 @@ class Writer {
         ++stats_.extruding_segments;
         stats_.filament_mm += e_mm;
       }
-      stats_.planned_time_s += t;
+      stats_.planned_time_s += t_run;
       cur_ = to;
     }
   }
@@ -237,7 +256,8 @@ class Writer {
     append_feed(feed);
     end_line();
     // RS274 controllers (LinuxCNC) run G0 as a rapid at the axis limits whatever F says.
-    stats_.planned_time_s += rapid_g0_ ? axis_limited_time_s(cur_.axes, to.axes, profile_) : t;
+    stats_.planned_time_s += rapid_g0_ ? axis_limited_time_s(cur_.axes, to.axes, profile_)
+                                       : marlin_time_s(to, feed, profile_.min_travel_feedrate_mm_s, t);
     cur_ = to;
   }
 

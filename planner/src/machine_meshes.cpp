@@ -83,4 +83,30 @@ TriangleMesh make_platform_mesh(const SteppedPlatform& p) {
                          p.segments);
 }
 
+std::vector<ShippedMesh> shipped_machine_meshes() {
+  // Heads: tip at the carriage origin, body up past the head axes' pivot where there is one.
+  // Platforms: the surface at the profile's platform.top_z_mm, in the machine frame.
+  struct Machine {
+    const char* name;
+    ConeCylinderHead head;
+    SteppedPlatform platform;
+  };
+  const Machine machines[] = {
+      {"table_c_head_b", {18.0, 18.0, 75.0, 48}, {90.0, 0.0, 120.0, -6.0, -16.0, 96}},
+      {"head_c_b", {20.0, 20.0, 70.0, 48}, {120.0, 0.0, 150.0, -6.0, -16.0, 96}},
+      {"trunnion_ac", {20.0, 20.0, 40.0, 48}, {80.0, 59.5, 100.0, 50.0, 40.0, 96}},
+      {"table_c_head_a", {16.0, 16.0, 65.0, 48}, {100.0, 0.0, 125.0, -5.0, -12.0, 96}},
+      {"head_c_a", {18.0, 18.0, 60.0, 48}, {110.0, 0.0, 140.0, -6.0, -14.0, 96}},
+      {"tcp_trunnion_ac", {20.0, 20.0, 40.0, 48}, {75.0, 49.5, 95.0, 40.0, 30.0, 96}},
+  };
+  std::vector<ShippedMesh> out;
+  out.push_back({"reference_head.obj", make_head_mesh({})});
+  out.push_back({"reference_platform.obj", make_platform_mesh({})});
+  for (const Machine& m : machines) {
+    out.push_back({std::string(m.name) + "_head.obj", make_head_mesh(m.head)});
+    out.push_back({std::string(m.name) + "_platform.obj", make_platform_mesh(m.platform)});
+  }
+  return out;
+}
+
 }  // namespace maam

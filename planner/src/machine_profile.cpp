@@ -497,8 +497,16 @@ void read_extrusion(const Field& e, MachineProfile& m) {
 }
 
 void read_gcode(const Field& g, MachineProfile& m) {
-  g.only_keys({"dialect", "precision", "start", "end"});
+  g.only_keys({"dialect", "precision", "start", "end", "min_feedrate_mm_s", "min_travel_feedrate_mm_s"});
   m.dialect = read_dialect(g["dialect"]);
+  for (const char* key : {"min_feedrate_mm_s", "min_travel_feedrate_mm_s"}) {
+    const Field floor = g[key];
+    if (!floor.present()) continue;
+    if (m.dialect != Dialect::marlin)
+      floor.fail("only Marlin has a minimum feedrate; remove this field or set /gcode/dialect to \"marlin\"");
+    (key == std::string_view("min_feedrate_mm_s") ? m.min_feedrate_mm_s : m.min_travel_feedrate_mm_s) =
+        floor.number(Bound::non_negative);
+  }
   const Field precision = g["precision"];
   precision.only_keys({"linear", "rotary", "extrusion"});
   m.precision_linear = precision["linear"].integer_or(m.precision_linear, 0, 9);

@@ -13,6 +13,7 @@
 #include "maam/gcode_writer.hpp"
 #include "maam/layer_thickness.hpp"
 #include "maam/version.hpp"
+#include "pose_check_report.hpp"
 
 namespace maam {
 namespace {
@@ -265,6 +266,8 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                          {"write", main_out.write_s},
                          {"verify", main_out.verify_s},
                          {"total", seconds_since(t_start)}};
+
+  add_pose_check(report, main_out.gcode, main_out.plan.trajectory, profile);  // profiles: FK round trip
 
   result.gcode = std::move(main_out.gcode);
   result.executed = main_out.executed;

@@ -21,8 +21,9 @@ double feed_word(const AxisConfig& from, const AxisConfig& to, double tip_length
                  const MachineProfile& profile);
 
 //! What the firmware does with a written F: the move's time [s], including its axis speed limits.
-//! The inverse of feed_word.
+//! The inverse of feed_word. `min_rate_per_s`: a firmware floor on the feed, in the dialect's
+//! distance units per second (Marlin's M205 S/T); the firmware runs slower feeds at it.
 double firmware_time_s(const AxisConfig& from, const AxisConfig& to, double tip_length_mm,
-                       double feed, const MachineProfile& profile);
+                       double feed, const MachineProfile& profile, double min_rate_per_s = 0.0);
 
 }  // namespace maam

@@ -24,8 +24,16 @@ struct ExecutedSegment {
   std::size_t line = 0;                   //!< 1-based line of the move
 };
 
+//! Where a move left the tool: the pose FK gives for the axis words as read.
+struct MoveEnd {
+  Vec3 tip_mm = Vec3::Zero();             //!< part frame
+  Vec3 axis = Vec3::UnitZ();              //!< nozzle axis, part frame
+  int tool = 0;
+};
+
 struct ExecutionOptions {
   bool keep_segments = false;             //!< fill ExecutionStats::segments
+  bool keep_move_ends = false;            //!< fill ExecutionStats::move_ends
 };
 
 struct ExecutionStats {
@@ -40,6 +48,7 @@ struct ExecutionStats {
   std::size_t below_band_accel = 0;       //!< the same band check under that pessimistic timing
   double filament_mm = 0.0;
   std::vector<ExecutedSegment> segments;  //!< extruding segments, when asked for
+  std::vector<MoveEnd> move_ends;         //!< every move that moved an axis, when asked for
 
   double out_of_band_share() const {
     return extruding_segments ? double(below_band + above_band) / double(extruding_segments) : 0.0;

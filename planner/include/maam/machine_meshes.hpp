@@ -2,6 +2,7 @@
 // so a profile's collision shapes can be regenerated instead of drawn by hand.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "maam/mesh.hpp"
@@ -43,5 +44,15 @@ struct SteppedPlatform {
   int segments = 192;
 };
 TriangleMesh make_platform_mesh(const SteppedPlatform& platform);
+
+//! One mesh file of the shipped machine profiles, named relative to machine_profiles/meshes.
+struct ShippedMesh {
+  std::string file;
+  TriangleMesh mesh;
+};
+
+//! Every head and platform mesh the shipped profiles use, from their parameters: the reference
+//! machine's pair (default parameters) and one pair per other shipped machine.
+std::vector<ShippedMesh> shipped_machine_meshes();
 
 }  // namespace maam

@@ -68,6 +68,10 @@ struct MachineProfile {
   int precision_linear = 4;               //!< decimals of X/Y/Z in the G-code
   int precision_rotary = 4;               //!< decimals of rotary axes [deg]
   int precision_extrusion = 5;
+  //! Marlin only: its minimum feedrates (M205 S for printing moves, T for travels) [mm/s]. Marlin
+  //! raises slower feeds to these, so the writer plans with them and writes them in the start.
+  double min_feedrate_mm_s = 0.0;
+  double min_travel_feedrate_mm_s = 0.0;
   TravelSettings travel;
   std::vector<std::string> start_gcode;
   std::vector<std::string> end_gcode;
