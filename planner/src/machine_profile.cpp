@@ -17,7 +17,11 @@
 #include <system_error>
 #include <utility>
 
+#include <map>
+
 #include "maam/error.hpp"
+#include "maam/mesh.hpp"
+#include "profile_schema.hpp"
 
 namespace maam {
 
@@ -382,6 +386,25 @@ fs::path read_mesh(const Field& f, const fs::path& folder) {
   if (!fs::is_regular_file(resolved, ec))
     f.fail("mesh file not found: " + resolved.string() + " (relative paths start at the profile's folder " +
            folder.string() + ")");
+  TriangleMesh mesh;
+  try {
+    mesh = load_obj(resolved);
+  } catch (const InputError& e) {
+    f.fail(std::string("mesh cannot be read: ") + e.what());
+  }
+  if (mesh.triangles.empty()) f.fail("mesh " + resolved.string() + " has no triangles; export the part as a closed surface");
+  // Collision checks take the mesh as a solid: every edge must join exactly two triangles.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edge_use;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+      ++edge_use[{std::min(a, b), std::max(a, b)}];
+    }
+  std::size_t open_edges = 0;
+  for (const auto& [edge, uses] : edge_use) open_edges += uses != 2 ? 1 : 0;
+  if (open_edges > 0)
+    f.fail("mesh " + resolved.string() + " is not closed: " + std::to_string(open_edges) +
+           " edges do not join exactly two triangles; close the holes (or merge duplicate vertices) and export again");
   return resolved;
 }
 
@@ -533,12 +556,112 @@ void read_travel(const Field& t, MachineProfile& m) {
       deg_to_rad(t["reorient_threshold_deg"].number_or(rad_to_deg(s.reorient_threshold_rad), Bound::non_negative));
 }
 
+struct Problem {
+  std::string pointer;                    //!< JSON pointer of the field
+  std::string message;                    //!< what is wrong and what to fix
+};
+
+//! The JSON value at `pointer`, or null when absent.
+const Json* value_at(const Json& root, const std::string& pointer) {
+  try {
+    const Json::json_pointer p(pointer);
+    return root.contains(p) ? &root.at(p) : nullptr;
+  } catch (const Json::exception&) {
+    return nullptr;
+  }
+}
+
+//! valijson's context ("<root>", "[kinematics]", "[0]", ...) as a JSON pointer.
+std::string context_pointer(const std::vector<std::string>& context) {
+  std::string out;
+  for (const std::string& part : context) {
+    if (part.size() < 2 || part.front() != '[' || part.back() != ']') continue;  // "<root>"
+    out += "/" + pointer_token(std::string_view(part).substr(1, part.size() - 2));
+  }
+  return out;
+}
+
+std::string quoted_name(const std::string& description) {
+  const auto open = description.rfind('\'', description.size() - 3);
+  const auto close = description.rfind('\'');
+  if (open == std::string::npos || close <= open) return {};
+  return description.substr(open + 1, close - open - 1);
+}
+
+//! Every place the profile breaks the schema, one problem per field, in document order of the
+//! validator. Summary errors ("failed to validate item #2") are left out: their leaves say more.
+std::vector<Problem> schema_problems(const Json& doc) {
+  std::vector<Problem> out;
+  std::set<std::string> seen;
+  for (const SchemaViolation& error : schema_violations(doc)) {
+    const std::string& d = error.description;
+    if (d.starts_with("Failed to validate") || d.starts_with("Cannot validate item")) continue;
+    std::string pointer = context_pointer(error.context);
+    std::string message;
+    if (d.starts_with("Missing required property")) {
+      const std::string key = quoted_name(d);
+      pointer += "/" + pointer_token(key);
+      message = "required field is missing; add it (see machine_profiles/schema/machine_profile.schema.json)";
+    } else if (d.starts_with("Object contains a property")) {
+      pointer += "/" + pointer_token(quoted_name(d));
+      message = "unknown field; check the spelling (prefix a key with '_' to keep it as a comment)";
+    } else {
+      const Json* v = value_at(doc, pointer);
+      const std::string got = v ? ", got " + describe(*v) : std::string();
+      const std::string key = pointer.substr(pointer.rfind('/') + 1);
+      const std::string unit = unit_of_key(key);
+      if (d.starts_with("Value type not permitted"))
+        message = unit.empty() ? "wrong type" + got + "; write the type the schema gives for this field"
+                               : "expected a number [" + unit + "]" + got + "; write a plain JSON number without quotes";
+      else if (d.starts_with("Failed to match against any enum"))
+        message = "not one of the allowed values" + got;
+      else
+        message = d + got;
+    }
+    if (pointer.empty()) pointer = "/";
+    if (seen.insert(pointer).second) out.push_back({pointer, message});
+  }
+  return out;
+}
+
+MachineProfile read_profile(const Json& json, const fs::path& absolute_file);
+
 }  // namespace
 
 MachineProfile load_machine_profile(const fs::path& file) {
   std::error_code ec;
   const fs::path absolute_file = fs::absolute(file, ec).lexically_normal();
   const Json json = parse_json_file(absolute_file);
+  const std::string file_name = absolute_file.string();
+
+  // The schema finds every structural problem at once; the field reader then gives the precise
+  // message for the first problem it meets and checks what a schema cannot (ordered ranges,
+  // meshes, the chain). The report lists them all, each naming its field.
+  const std::vector<Problem> schema = schema_problems(json);
+  std::optional<Problem> semantic;
+  try {
+    MachineProfile m = read_profile(json, absolute_file);
+    if (schema.empty()) return m;
+  } catch (const InputError& e) {
+    std::string where = e.where();
+    const std::string prefix = file_name + ": ";
+    std::string pointer = where.starts_with(prefix) ? where.substr(prefix.size()) : where;
+    std::string message = std::string(e.what()).substr(where.size() + 2);
+    semantic = Problem{pointer, message};
+  }
+  std::vector<Problem> all;
+  if (semantic) all.push_back(*semantic);
+  for (const Problem& p : schema)
+    if (!semantic || p.pointer != semantic->pointer) all.push_back(p);
+  std::string message = all.front().message;
+  for (std::size_t i = 1; i < all.size(); ++i) message += "\n" + file_name + ": " + all[i].pointer + ": " + all[i].message;
+  if (all.size() > 1) message += "\n(" + std::to_string(all.size()) + " problems in " + file_name + ")";
+  throw InputError(file_name + ": " + all.front().pointer, message);
+}
+
+namespace {
+
+MachineProfile read_profile(const Json& json, const fs::path& absolute_file) {
   const std::string file_name = absolute_file.string();
   const Field root(&file_name, &json, "", "");
   root.only_keys({"schema_version", "name", "description", "kinematics", "tools", "support_tool", "planner",
@@ -571,6 +694,8 @@ MachineProfile load_machine_profile(const fs::path& file) {
   read_travel(root["travel"], m);
   return m;
 }
+
+}  // namespace
 
 fs::path resolve_machine_profile(const std::string& name_or_path) {
   if (name_or_path.empty())
