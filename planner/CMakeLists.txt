@@ -23,6 +23,10 @@ add_executable(maam-plan cli/maam_plan.cpp cli/process_heap.cpp)
 target_link_libraries(maam-plan PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt)
 install(TARGETS maam-plan RUNTIME DESTINATION bin)
 
+add_executable(maam-profile cli/maam_profile.cpp)
+target_link_libraries(maam-profile PRIVATE maam::planner maam_warnings CLI11::CLI11)
+install(TARGETS maam-profile RUNTIME DESTINATION bin)
+
 add_executable(maam-fixtures cli/maam_fixtures.cpp)
 target_link_libraries(maam-fixtures PRIVATE maam::planner maam_warnings CLI11::CLI11)
 

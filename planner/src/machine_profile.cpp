@@ -692,6 +692,21 @@ MachineProfile read_profile(const Json& json, const fs::path& absolute_file) {
 
   read_gcode(root["gcode"], m);
   read_travel(root["travel"], m);
+
+  // RepRapFirmware counts an axis in the feed distance only when it is declared linear (M584 S0),
+  // the default for U, V, W; A, B, C default to rotational and would change what F means.
+  if (m.dialect == Dialect::rrf_combined)
+    for (std::size_t i = 0; i < 2; ++i)
+      if (std::string_view("UVW").find(m.rotary[i].letter) == std::string_view::npos)
+        root["kinematics"]["rotary_axes"].elements(2, 2, "rotary axes")[i]["letter"].fail(
+            std::string("rrf_combined needs the rotaries on U, V or W (RepRapFirmware declares those linear, so F "
+                        "covers them); \"") + m.rotary[i].letter + "\" is rotational there: use U, V or W, or dialect rs274");
+  // The part stands on the platform: its origin cannot lie below the platform surface.
+  if (m.platform_top_part_z_mm() > 1e-9)
+    platform["top_z_mm"].fail("the platform top (" + format_number(m.platform_top_z_mm) +
+                              " mm) is above the part origin (/kinematics/part_origin_mm z = " +
+                              format_number(m.part_origin_mm.z()) +
+                              " mm); put the part origin on or just above the platform surface");
   return m;
 }
 
