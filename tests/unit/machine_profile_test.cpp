@@ -163,6 +163,10 @@ TEST(MachineProfile, EveryDialectNameLoads) {
                           maam::Dialect::marlin, maam::Dialect::tcp}) {
     json j = valid_json();
     j["gcode"]["dialect"] = maam::to_string(d);
+    if (d == maam::Dialect::rrf_combined) {  // RepRapFirmware counts only U-W rotaries in F
+      j["kinematics"]["rotary_axes"][0]["letter"] = "U";
+      j["kinematics"]["rotary_axes"][1]["letter"] = "V";
+    }
     EXPECT_EQ(maam::load_machine_profile(write_text(j.dump())).dialect, d) << maam::to_string(d);
   }
 }
