@@ -74,7 +74,38 @@ const ChainCase kChains[] = {
                              Vec3(0, 0, 10));
      },
      {Vec3::Zero(), Vec3(-8, 6, 0)}, 4},
+    {"I_AC_table_C_head_A",
+     [] {
+       // Tip 45 mm below the A pivot, which sits off the carriage origin; the C table is offset too.
+       return KinematicChain({axis('C', AxisSide::table, Vec3::UnitZ(), Vec3(-4, 7, 0), true),
+                              axis('A', AxisSide::head, Vec3::UnitX(), Vec3(2, 0, 45), false)},
+                             Vec3(0, 0, 15));
+     },
+     {Vec3::Zero(), Vec3(0, 20, -3)}, 5},
+    {"II_AC_head_C_then_A",
+     [] {
+       // The A pivot is below the C pivot and off the C axis, so r != 0 (tip off the C axis).
+       return KinematicChain({axis('C', AxisSide::head, Vec3::UnitZ(), Vec3(0, 0, 60), false),
+                              axis('A', AxisSide::head, Vec3::UnitX(), Vec3(0, 6, 40), false)},
+                             Vec3(0, 0, 5));
+     },
+     {Vec3::Zero(), Vec3(10, 0, 0)}, 6},
 };
+
+// Every shipped machine: the chains vendors copy from are the ones tested.
+std::vector<ChainCase> shipped_chains() {
+  std::vector<ChainCase> out;
+  std::uint64_t seed = 100;
+  for (const char* name : {"linuxcnc_table_c_head_b", "head_cb_rs274", "trunnion_ac_linuxcnc", "rrf_table_c_head_a",
+                           "marlin_head_ca_limited", "linuxcnc_tcp_trunnion_ac"}) {
+    const std::string file = std::string(MAAM_SOURCE_DIR) + "/machine_profiles/" + name + ".json";
+    std::vector<Vec3> offsets;
+    for (const Tool& t : load_machine_profile(file).tools) offsets.push_back(t.offset_mm);
+    offsets.push_back(Vec3(7, -5, 3));  // a second tool off the nozzle axis
+    out.push_back({std::string("shipped_") + name, [file] { return load_machine_profile(file).chain(); }, offsets, seed++});
+  }
+  return out;
+}
 
 class KinematicsProperty : public ::testing::TestWithParam<ChainCase> {};
 
@@ -158,6 +189,8 @@ TEST_P(KinematicsProperty, ForwardOfInverseReproducesThePose) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Configurations, KinematicsProperty, ::testing::ValuesIn(kChains),
+                         [](const auto& test) { return test.param.label; });
+INSTANTIATE_TEST_SUITE_P(ShippedMachines, KinematicsProperty, ::testing::ValuesIn(shipped_chains()),
                          [](const auto& test) { return test.param.label; });
 
 // The dataset README's closed form for the machine the reference data was printed on:
