@@ -143,7 +143,13 @@ std::vector<PlannedSegment> planned_segments(const MachineTrajectory& t, const M
     for (std::size_t i = 1; i < path.points.size(); ++i) {
       const auto& a = path.points[i - 1];
       const auto& b = path.points[i];
-      const double length = (b.waypoint.position_mm - a.waypoint.position_mm).norm();
+      double length = (b.waypoint.position_mm - a.waypoint.position_mm).norm();
+      // tcp writes the tip itself, rounded to 1e-4 mm: below 0.1 mm the writer plans on the longer
+      // of the waypoint path and the written tip path (the axes here are on the grid already).
+      if (m.dialect == Dialect::tcp && length < 0.1) {
+        const auto snap = [](const Vec3& v) { return Vec3((v * 1e4).array().round() / 1e4); };
+        length = std::max(length, (snap(b.waypoint.position_mm) - snap(a.waypoint.position_mm)).norm());
+      }
       const double time = segment_time_s(a.axes, b.axes, length, m.target_speed_mm_s, m);
       out.push_back({time, time > 1.001 * length / m.target_speed_mm_s});
     }
@@ -153,9 +159,30 @@ std::vector<PlannedSegment> planned_segments(const MachineTrajectory& t, const M
 //! The firmware rules, written out again independently of feed.cpp. Values as written: mm, deg.
 struct SimFirmware {
   Dialect dialect;
-  std::array<double, 5> pos{};    // X Y Z B C
+  const MachineProfile* machine = nullptr;  // tcp: the controller's own kinematics
+  std::array<double, 5> pos{};    // X Y Z B C as written (tcp: X Y Z are the part-frame tip)
+  Vec3 machine_linear_mm = Vec3::Zero();
+  int tool = 0;
+  double marlin_floor_mm_s = 0, marlin_travel_floor_mm_s = 0;  // Marlin's M205 S, T (default 0)
   static constexpr std::array<char, 5> kLetters{'X', 'Y', 'Z', 'B', 'C'};
   static constexpr std::array<double, 5> kMaxSpeed{133.33, 100, 100, 50, 50};  // mm/s, deg/s
+
+  SimFirmware(Dialect d, const MachineProfile& m) : dialect(d), machine(&m) {
+    // The machine starts at the zero pose; a tcp controller reports that as its tip.
+    if (dialect == Dialect::tcp) {
+      const Vec3 tip = m.chain().forward(AxisConfig{}, m.tools[0].offset_mm).tip_mm;
+      for (int i = 0; i < 3; ++i) pos[std::size_t(i)] = tip[i];
+    }
+  }
+
+  //! Non-motion lines that change what the firmware does.
+  void other(const GLine& g) {
+    if (g.command[0] == 'T') tool = std::stoi(g.command.substr(1));
+    if (g.command == "M205" && dialect == Dialect::marlin) {
+      if (g.words.count('S')) marlin_floor_mm_s = g.words.at('S');
+      if (g.words.count('T')) marlin_travel_floor_mm_s = g.words.at('T');
+    }
+  }
 
   //! Time of one G0/G1 line [s]; updates the position.
   double run(const GLine& g) {
@@ -163,12 +190,19 @@ struct SimFirmware {
     for (int i = 0; i < 5; ++i)
       if (g.words.count(kLetters[i])) to[i] = g.words.at(kLetters[i]);
     std::array<double, 5> d{};
+    for (int i = 0; i < 5; ++i) d[i] = to[i] - pos[i];
+    // Axis limits act on machine axes: for tcp the controller's IK gives them from the tip.
+    Vec3 linear_to(to[0], to[1], to[2]);
+    if (dialect == Dialect::tcp)
+      linear_to = machine->chain().linear_for(linear_to, {deg_to_rad(to[3]), deg_to_rad(to[4])},
+                                              machine->tools[std::size_t(tool)].offset_mm);
     double axis_t = 0;
     for (int i = 0; i < 5; ++i) {
-      d[i] = to[i] - pos[i];
-      axis_t = std::max(axis_t, std::abs(d[i]) / kMaxSpeed[i]);
+      const double delta = i < 3 ? linear_to[i] - machine_linear_mm[i] : d[i];
+      axis_t = std::max(axis_t, std::abs(delta) / kMaxSpeed[i]);
     }
     pos = to;
+    machine_linear_mm = linear_to;
     const double f = g.words.count('F') ? g.words.at('F') : 0.0;
     const double e = g.words.count('E') ? g.words.at('E') : 0.0;
     if (axis_t == 0.0) return dialect == Dialect::inverse_time ? 60.0 / f : std::abs(e) * 60.0 / f;
@@ -182,10 +216,17 @@ struct SimFirmware {
         return std::max(60.0 / f, axis_t);
       case Dialect::rrf_combined:
         return std::max(std::sqrt(lin * lin + rot * rot) * 60.0 / f, axis_t);
-      default:
-        ADD_FAILURE() << "no simulated firmware for this dialect";
-        return 0;
+      case Dialect::marlin: {
+        // G0 moves at F like G1; feeds below the floor run at the floor.
+        const double floor = e != 0.0 ? marlin_floor_mm_s : marlin_travel_floor_mm_s;
+        return std::max((lin > 0 ? lin : rot) / std::max(f / 60.0, floor), axis_t);
+      }
+      case Dialect::tcp:
+        // The tip path in the part frame is what F measures ("lin" is the tip here).
+        if (g.command == "G0") return axis_t;
+        return std::max((lin > 0 ? lin : rot) * 60.0 / f, axis_t);
     }
+    return 0;
   }
 };
 
@@ -196,13 +237,17 @@ void expect_firmware_runs_planned_times(Dialect dialect) {
   const std::string gcode = write(traj, m, &stats);
   const std::vector<PlannedSegment> planned = planned_segments(traj, m);
 
-  SimFirmware fw{dialect};
+  SimFirmware fw(dialect, m);
   std::size_t seg = 0;
   double total = 0;
   std::size_t axis_limited = 0;
   std::size_t rotary_only = 0;
   for (const GLine& g : read_lines(gcode)) {
-    if (g.command != "G0" && g.command != "G1") continue;
+    if (g.command.empty() || g.command[0] == ';') continue;
+    if (g.command != "G0" && g.command != "G1") {
+      fw.other(g);
+      continue;
+    }
     const auto before = fw.pos;
     const double t = fw.run(g);
     total += t;
@@ -221,7 +266,10 @@ void expect_firmware_runs_planned_times(Dialect dialect) {
   EXPECT_EQ(seg, stats.extruding_segments);
   // The walk must exercise the special cases, or the test proves little.
   EXPECT_GT(axis_limited, 10u);
-  EXPECT_GT(rotary_only, 10u);
+  // With tcp words the tip moves whenever the part turns under the nozzle: no rotary-only lines.
+  if (dialect != Dialect::tcp) {
+    EXPECT_GT(rotary_only, 10u);
+  }
   EXPECT_NEAR(total, stats.planned_time_s, 1e-4 * stats.planned_time_s);
 }
 
@@ -231,6 +279,42 @@ TEST(GcodeWriter, InverseTimeFirmwareRunsEachSegmentInPlannedTime) {
 }
 TEST(GcodeWriter, RrfCombinedFirmwareRunsEachSegmentInPlannedTime) {
   expect_firmware_runs_planned_times(Dialect::rrf_combined);
+}
+TEST(GcodeWriter, MarlinFirmwareRunsEachSegmentInPlannedTime) { expect_firmware_runs_planned_times(Dialect::marlin); }
+TEST(GcodeWriter, TcpControllerRunsEachSegmentInPlannedTime) { expect_firmware_runs_planned_times(Dialect::tcp); }
+
+// A high Marlin floor: segments whose feed falls below it run faster than the target allows, and
+// the writer's planned time says so instead of claiming the slower plan.
+TEST(GcodeWriter, MarlinFloorIsWrittenAndPlannedWith) {
+  MachineProfile m = reference_machine(Dialect::marlin);
+  m.min_feedrate_mm_s = 19.0;
+  m.min_travel_feedrate_mm_s = 30.0;
+  const MachineTrajectory traj = random_walk(m, 11, 3, 150);
+  WriteStats stats;
+  const std::string gcode = write(traj, m, &stats);
+  EXPECT_NE(gcode.find("\nM205 S19.000 T30.000\n"), std::string::npos);
+  const std::vector<PlannedSegment> planned = planned_segments(traj, m);
+  SimFirmware fw(Dialect::marlin, m);
+  double total = 0;
+  std::size_t seg = 0, floored = 0;
+  for (const GLine& g : read_lines(gcode)) {
+    if (g.command.empty() || g.command[0] == ';') continue;
+    if (g.command != "G0" && g.command != "G1") {
+      fw.other(g);
+      continue;
+    }
+    const auto before = fw.pos;
+    const double t = fw.run(g);
+    total += t;
+    if (!(g.words.count('E') && g.words.at('E') > 0 && before != fw.pos)) continue;
+    ASSERT_LT(seg, planned.size());
+    EXPECT_LE(t, planned[seg].time_s * (1 + 1e-4)) << g.text;  // the floor only ever speeds up
+    if (t < planned[seg].time_s * (1 - 1e-3)) ++floored;
+    ++seg;
+  }
+  EXPECT_DOUBLE_EQ(fw.marlin_floor_mm_s, 19.0);
+  EXPECT_GT(floored, 10u);
+  EXPECT_NEAR(total, stats.planned_time_s, 1e-4 * stats.planned_time_s);
 }
 
 TEST(GcodeWriter, SegmentFilamentIsBeadVolumeOverFilamentSection) {
