@@ -1,0 +1,83 @@
+// The report's pose check must catch a writer or profile mistake, not only pass on correct output.
+#include "maam/pose_check.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+
+#include "maam/gcode_writer.hpp"
+#include "maam/planner.hpp"
+#include "maam/sample_shapes.hpp"
+
+namespace maam {
+namespace {
+
+struct Written {
+  MachineProfile profile;
+  MachineTrajectory trajectory;
+  std::string gcode;
+};
+
+Written plan_dome(const std::string& machine) {
+  Written w;
+  w.profile = load_machine_profile(std::string(MAAM_SOURCE_DIR) + "/machine_profiles/" + machine + ".json");
+  DomeOptions dome;
+  dome.layers = 3;
+  const SampleModel model = make_dome(dome);
+  w.trajectory = plan(model.job, w.profile, PlannerSettings::from_profile(w.profile)).trajectory;
+  std::ostringstream out;
+  write_gcode(out, w.trajectory, w.profile, {});
+  w.gcode = out.str();
+  return w;
+}
+
+TEST(PoseCheck, WrittenPlanIsWithinLimitsOnEveryDialect) {
+  for (const char* machine : {"reference_platform_bc", "trunnion_ac_linuxcnc", "rrf_table_c_head_a",
+                              "marlin_head_ca_limited", "linuxcnc_tcp_trunnion_ac"}) {
+    const Written w = plan_dome(machine);
+    const PoseCheck c = check_written_poses(w.gcode, w.trajectory, w.profile);
+    EXPECT_GT(c.waypoints, 1000u) << machine;
+    EXPECT_EQ(c.matched, c.waypoints) << machine;
+    EXPECT_LT(c.max_position_error_mm, 0.002) << machine;
+    EXPECT_LT(c.max_orientation_error_deg, 0.01) << machine;
+  }
+}
+
+TEST(PoseCheck, ShiftedWordIsFound) {
+  Written w = plan_dome("head_cb_rs274");
+  // Move the X word of one printing line 5 um: that waypoint must show the error.
+  const std::size_t line = w.gcode.find("\nG1 X", w.gcode.size() / 2);
+  ASSERT_NE(line, std::string::npos);
+  const std::size_t x = line + 5;
+  const std::size_t end = w.gcode.find(' ', x);
+  const double value = std::stod(w.gcode.substr(x, end - x));
+  std::ostringstream shifted;
+  shifted.setf(std::ios::fixed);
+  shifted.precision(4);
+  shifted << value + 0.005;
+  w.gcode.replace(x, end - x, shifted.str());
+  const PoseCheck c = check_written_poses(w.gcode, w.trajectory, w.profile);
+  EXPECT_NEAR(c.max_position_error_mm, 0.005, 0.0002);
+}
+
+TEST(PoseCheck, ProfileWithAnotherToolLengthDoesNotMatch) {
+  const Written w = plan_dome("linuxcnc_table_c_head_b");
+  MachineProfile other = w.profile;
+  other.tools[0].offset_mm.z() += 0.01;  // a 10 um tool length error, on a tilting head
+  const PoseCheck c = check_written_poses(w.gcode, w.trajectory, other);
+  EXPECT_GT(c.max_position_error_mm, 0.002);
+}
+
+TEST(PoseCheck, OrientationErrorIsMeasured) {
+  Written w = plan_dome("trunnion_ac_linuxcnc");
+  // Tilt every planned orientation by 0.05 deg about x: the written axes no longer agree.
+  const Eigen::AngleAxisd tilt(deg_to_rad(0.05), Vec3::UnitX());
+  for (TrajectoryPath& path : w.trajectory.paths)
+    for (TrajectoryPoint& p : path.points) p.waypoint.orientation = tilt * p.waypoint.orientation;
+  const PoseCheck c = check_written_poses(w.gcode, w.trajectory, w.profile);
+  EXPECT_NEAR(c.max_orientation_error_deg, 0.05, 0.001);
+}
+
+}  // namespace
+}  // namespace maam
