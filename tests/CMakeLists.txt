@@ -39,3 +39,37 @@ add_test(NAME cli.unknown_machine
 set_tests_properties(cli.unknown_machine PROPERTIES PASS_REGULAR_EXPRESSION "error: .*no_such_machine")
 add_test(NAME cli.missing_output COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --no-collision)
 set_tests_properties(cli.missing_output PROPERTIES PASS_REGULAR_EXPRESSION "--output is required")
+
+# maam-profile: every shipped profile validates; a broken one fails naming the field; show and render.
+file(GLOB MAAM_SHIPPED_PROFILES ${PROJECT_SOURCE_DIR}/machine_profiles/*.json)
+add_test(NAME cli.profile_validate_shipped COMMAND maam-profile validate ${MAAM_SHIPPED_PROFILES})
+set_tests_properties(cli.profile_validate_shipped PROPERTIES PASS_REGULAR_EXPRESSION "linuxcnc_tcp_trunnion_ac.json: valid")
+file(WRITE ${PROJECT_BINARY_DIR}/broken_profile.json "{\"schema_version\": 1, \"name\": \"broken\", \"kinematics\": 3}")
+add_test(NAME cli.profile_validate_broken
+  COMMAND maam-profile validate ${PROJECT_SOURCE_DIR}/machine_profiles/reference_platform_bc.json ${PROJECT_BINARY_DIR}/broken_profile.json)
+set_tests_properties(cli.profile_validate_broken PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.profile_validate_broken_message COMMAND maam-profile validate ${PROJECT_BINARY_DIR}/broken_profile.json)
+set_tests_properties(cli.profile_validate_broken_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "broken_profile.json: /kinematics: .*\n.*broken_profile.json: /tools: ")
+add_test(NAME cli.profile_show COMMAND maam-profile show marlin_head_ca_limited WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.profile_show PROPERTIES
+  PASS_REGULAR_EXPRESSION "tip-speed range: \\[1, 25\\] mm/s.*workspace.*singular cone: half angle 6 deg")
+add_test(NAME cli.profile_render_svg
+  COMMAND maam-profile render rrf_table_c_head_a --output ${PROJECT_BINARY_DIR}/rrf.svg --pose U=45,V=30,Z=60
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.profile_render_svg PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*rrf.svg")
+add_test(NAME cli.profile_render_bad_pose
+  COMMAND maam-profile render rrf_table_c_head_a --output ${PROJECT_BINARY_DIR}/rrf.svg --pose B=30
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.profile_render_bad_pose PROPERTIES PASS_REGULAR_EXPRESSION "no axis B; its axes are XYZUV")
+
+# The bundled sample plans on each shipped machine from the command line.
+foreach(machine reference_platform_bc linuxcnc_table_c_head_b head_cb_rs274 trunnion_ac_linuxcnc
+        rrf_table_c_head_a marlin_head_ca_limited linuxcnc_tcp_trunnion_ac)
+  add_test(NAME cli.sample_on_${machine}
+    COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --machine ${machine}
+            --output ${PROJECT_BINARY_DIR}/sample_${machine}.gcode --report ${PROJECT_BINARY_DIR}/sample_${machine}.json
+            --no-collision
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.sample_on_${machine} PROPERTIES PASS_REGULAR_EXPRESSION "16240 waypoints read, 16240 printed")
+endforeach()
