@@ -624,7 +624,7 @@ std::vector<Problem> schema_problems(const Json& doc) {
   return out;
 }
 
-MachineProfile read_profile(const Json& json, const fs::path& absolute_file);
+MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std::vector<Problem>& problems);
 
 }  // namespace
 
@@ -634,25 +634,18 @@ MachineProfile load_machine_profile(const fs::path& file) {
   const Json json = parse_json_file(absolute_file);
   const std::string file_name = absolute_file.string();
 
-  // The schema finds every structural problem at once; the field reader then gives the precise
-  // message for the first problem it meets and checks what a schema cannot (ordered ranges,
-  // meshes, the chain). The report lists them all, each naming its field.
+  // The schema finds every structural problem at once; the field reader, section by section,
+  // gives the precise message (unit, what to write) and checks what a schema cannot (ordered
+  // ranges, meshes, the chain). The error lists them all, each naming its field; where both name
+  // the same field the reader's message is kept.
   const std::vector<Problem> schema = schema_problems(json);
-  std::optional<Problem> semantic;
-  try {
-    MachineProfile m = read_profile(json, absolute_file);
-    if (schema.empty()) return m;
-  } catch (const InputError& e) {
-    std::string where = e.where();
-    const std::string prefix = file_name + ": ";
-    std::string pointer = where.starts_with(prefix) ? where.substr(prefix.size()) : where;
-    std::string message = std::string(e.what()).substr(where.size() + 2);
-    semantic = Problem{pointer, message};
-  }
   std::vector<Problem> all;
-  if (semantic) all.push_back(*semantic);
+  MachineProfile m = read_profile(json, absolute_file, all);
+  if (all.empty() && schema.empty()) return m;
+  std::set<std::string> named;
+  for (const Problem& p : all) named.insert(p.pointer);
   for (const Problem& p : schema)
-    if (!semantic || p.pointer != semantic->pointer) all.push_back(p);
+    if (!named.count(p.pointer)) all.push_back(p);
   std::string message = all.front().message;
   for (std::size_t i = 1; i < all.size(); ++i) message += "\n" + file_name + ": " + all[i].pointer + ": " + all[i].message;
   if (all.size() > 1) message += "\n(" + std::to_string(all.size()) + " problems in " + file_name + ")";
@@ -661,52 +654,78 @@ MachineProfile load_machine_profile(const fs::path& file) {
 
 namespace {
 
-MachineProfile read_profile(const Json& json, const fs::path& absolute_file) {
+MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std::vector<Problem>& problems) {
   const std::string file_name = absolute_file.string();
   const Field root(&file_name, &json, "", "");
-  root.only_keys({"schema_version", "name", "description", "kinematics", "tools", "support_tool", "planner",
-                  "extrusion", "platform", "head", "gcode", "travel"});
+  // Each section is read on its own, so one broken section does not hide the problems of the
+  // next; a check across sections runs only when the sections it reads were fine.
+  auto attempt = [&](const auto& read) {
+    try {
+      read();
+      return true;
+    } catch (const InputError& e) {
+      const std::string& where = e.where();
+      const std::string prefix = file_name + ": ";
+      problems.push_back({where.starts_with(prefix) ? where.substr(prefix.size()) : where,
+                          std::string(e.what()).substr(where.size() + 2)});
+      return false;
+    }
+  };
 
   MachineProfile m;
   m.source = absolute_file;
-  const int version = root["schema_version"].integer(0, std::numeric_limits<int>::max());
-  if (version != kSchemaVersion)
-    root["schema_version"].fail("schema version " + std::to_string(version) + " is not supported; this build reads " +
-                                std::to_string(kSchemaVersion));
-  m.name = root["name"].string();
-  m.description = root["description"].string_or("");
+  attempt([&] {
+    root.only_keys({"schema_version", "name", "description", "kinematics", "tools", "support_tool", "planner",
+                    "extrusion", "platform", "head", "gcode", "travel"});
+  });
+  attempt([&] {
+    const int version = root["schema_version"].integer(0, std::numeric_limits<int>::max());
+    if (version != kSchemaVersion)
+      root["schema_version"].fail("schema version " + std::to_string(version) + " is not supported; this build reads " +
+                                  std::to_string(kSchemaVersion));
+  });
+  attempt([&] { m.name = root["name"].string(); });
+  attempt([&] { m.description = root["description"].string_or(""); });
 
-  read_kinematics(root["kinematics"], m);
-  read_tools(root, m);
-  read_planner(root["planner"], m);
-  read_extrusion(root["extrusion"], m);
+  const bool kinematics_ok = attempt([&] { read_kinematics(root["kinematics"], m); });
+  attempt([&] { read_tools(root, m); });
+  attempt([&] { read_planner(root["planner"], m); });
+  attempt([&] { read_extrusion(root["extrusion"], m); });
 
   const fs::path folder = absolute_file.parent_path();
   const Field platform = root["platform"];
-  platform.only_keys({"top_z_mm", "mesh"});
-  m.platform_top_z_mm = platform["top_z_mm"].number();
-  m.platform_mesh = read_mesh(platform["mesh"], folder);
+  const bool platform_ok = attempt([&] {
+    platform.only_keys({"top_z_mm", "mesh"});
+    m.platform_top_z_mm = platform["top_z_mm"].number();
+  });
+  attempt([&] { m.platform_mesh = read_mesh(platform["mesh"], folder); });
   const Field head = root["head"];
-  head.only_keys({"mesh"});
-  m.head_mesh = read_mesh(head["mesh"], folder);
+  attempt([&] {
+    head.only_keys({"mesh"});
+    m.head_mesh = read_mesh(head["mesh"], folder);
+  });
 
-  read_gcode(root["gcode"], m);
-  read_travel(root["travel"], m);
+  const bool gcode_ok = attempt([&] { read_gcode(root["gcode"], m); });
+  if (kinematics_ok) attempt([&] { read_travel(root["travel"], m); });
 
   // RepRapFirmware counts an axis in the feed distance only when it is declared linear (M584 S0),
   // the default for U, V, W; A, B, C default to rotational and would change what F means.
-  if (m.dialect == Dialect::rrf_combined)
+  if (kinematics_ok && gcode_ok && m.dialect == Dialect::rrf_combined)
     for (std::size_t i = 0; i < 2; ++i)
-      if (std::string_view("UVW").find(m.rotary[i].letter) == std::string_view::npos)
-        root["kinematics"]["rotary_axes"].elements(2, 2, "rotary axes")[i]["letter"].fail(
-            std::string("rrf_combined needs the rotaries on U, V or W (RepRapFirmware declares those linear, so F "
-                        "covers them); \"") + m.rotary[i].letter + "\" is rotational there: use U, V or W, or dialect rs274");
+      attempt([&] {
+        if (std::string_view("UVW").find(m.rotary[i].letter) == std::string_view::npos)
+          root["kinematics"]["rotary_axes"].elements(2, 2, "rotary axes")[i]["letter"].fail(
+              std::string("rrf_combined needs the rotaries on U, V or W (RepRapFirmware declares those linear, so F "
+                          "covers them); \"") + m.rotary[i].letter + "\" is rotational there: use U, V or W, or dialect rs274");
+      });
   // The part stands on the platform: its origin cannot lie below the platform surface.
-  if (m.platform_top_part_z_mm() > 1e-9)
-    platform["top_z_mm"].fail("the platform top (" + format_number(m.platform_top_z_mm) +
-                              " mm) is above the part origin (/kinematics/part_origin_mm z = " +
-                              format_number(m.part_origin_mm.z()) +
-                              " mm); put the part origin on or just above the platform surface");
+  if (kinematics_ok && platform_ok && m.platform_top_part_z_mm() > 1e-9)
+    attempt([&] {
+      platform["top_z_mm"].fail("the platform top (" + format_number(m.platform_top_z_mm) +
+                                " mm) is above the part origin (/kinematics/part_origin_mm z = " +
+                                format_number(m.part_origin_mm.z()) +
+                                " mm); put the part origin on or just above the platform surface");
+    });
   return m;
 }
 

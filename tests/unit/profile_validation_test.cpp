@@ -102,6 +102,19 @@ TEST(ProfileValidation, SeveralProblemsAreAllListed) {
   EXPECT_EQ(lines, named);
 }
 
+TEST(ProfileValidation, SeveralSemanticProblemsAreAllListed) {
+  json j = reference();
+  j["kinematics"]["linear_axes"][0]["range_mm"] = {200, -200};  // valid for the schema, reversed
+  j["planner"]["target_speed_mm_s"] = 30;                        // outside the band
+  j["head"]["mesh"] = "meshes/no_such_head.obj";
+  j["gcode"]["precision"]["rotary"] = 12;
+  const std::string message = load_error(j, scratch());
+  for (const char* field : {"/kinematics/linear_axes/0/range_mm: reversed range", "/planner/target_speed_mm_s: 30 mm/s",
+                            "/head/mesh: mesh file not found", "/gcode/precision/rotary: "})
+    EXPECT_NE(message.find(field), std::string::npos) << field << " missing from:\n" << message;
+  EXPECT_NE(message.find("4 problems"), std::string::npos) << message;
+}
+
 struct Broken {
   std::string label;
   std::function<void(json&, const fs::path&)> change;
