@@ -58,7 +58,7 @@ std::string pointer_token(std::string_view key) {
 // The unit is part of the key name (max_speed_deg_s); messages repeat it so the fix is obvious.
 std::string unit_of_key(std::string_view key) {
   static constexpr std::pair<std::string_view, std::string_view> kSuffixes[] = {
-      {"_mm_s2", "mm/s^2"}, {"_mm_s", "mm/s"},   {"_mm", "mm"},
+      {"_mm3_s", "mm^3/s"}, {"_mm_s2", "mm/s^2"}, {"_mm_s", "mm/s"},   {"_mm", "mm"},
       {"_deg_s2", "deg/s^2"}, {"_deg_s", "deg/s"}, {"_deg", "deg"}};
   for (const auto& [suffix, unit] : kSuffixes)
     if (key.size() > suffix.size() && key.ends_with(suffix)) return std::string(unit);
@@ -511,12 +511,15 @@ void read_planner(const Field& p, MachineProfile& m) {
 }
 
 void read_extrusion(const Field& e, MachineProfile& m) {
-  e.only_keys({"filament_diameter_mm", "multiplier", "default_width_mm", "thickness_range_mm"});
+  e.only_keys({"filament_diameter_mm", "multiplier", "default_width_mm", "thickness_range_mm",
+               "volume_rate_range_mm3_s"});
   m.filament_diameter_mm = e["filament_diameter_mm"].number_or(m.filament_diameter_mm, Bound::positive);
   m.extrusion_multiplier = e["multiplier"].number_or(m.extrusion_multiplier, Bound::positive);
   m.default_width_mm = e["default_width_mm"].number_or(m.default_width_mm, Bound::positive);
   if (e["thickness_range_mm"].present())
     std::tie(m.thickness_min_mm, m.thickness_max_mm) = e["thickness_range_mm"].range(Bound::positive);
+  if (e["volume_rate_range_mm3_s"].present())
+    std::tie(m.volume_rate_min_mm3_s, m.volume_rate_max_mm3_s) = e["volume_rate_range_mm3_s"].range(Bound::non_negative);
 }
 
 void read_gcode(const Field& g, MachineProfile& m) {

@@ -73,6 +73,16 @@ std::string describe_profile(const MachineProfile& m) {
                    "[{:g}, {:g}] mm^3/s (thickest)",
                    m.tip_speed_min_mm_s * bead_min_mm2, m.tip_speed_max_mm_s * bead_min_mm2,
                    m.tip_speed_min_mm_s * bead_max_mm2, m.tip_speed_max_mm_s * bead_max_mm2));
+  if (m.volume_rate_max_mm3_s > 0.0) {
+    // Every bead of the default width and any thickness in range must be fed: the intersection.
+    const double v_lo = m.volume_rate_min_mm3_s / bead_min_mm2, v_hi = m.volume_rate_max_mm3_s / bead_max_mm2;
+    line(fmt::format("  extruder volume rate [{:g}, {:g}] mm^3/s allows tip speeds [{:g}, {:g}] mm/s for every bead "
+                     "of the default width{}",
+                     m.volume_rate_min_mm3_s, m.volume_rate_max_mm3_s, v_lo, v_hi,
+                     v_lo > m.tip_speed_min_mm_s || v_hi < m.tip_speed_max_mm_s
+                         ? "; the profile's band reaches outside it: narrow planner.tip_speed_band_mm_s"
+                         : "; the profile's band lies inside it"));
+  }
   const KinematicChain chain = m.chain();
   const Vec3 offset = m.tools.empty() ? Vec3::Zero() : m.tools[0].offset_mm;
   // At the zero pose the part frame is the machine frame shifted by the part origin.

@@ -58,6 +58,10 @@ struct MachineProfile {
   double default_width_mm = 0.7;          //!< bead width when the input gives none
   double thickness_min_mm = 0.1;          //!< derived layer thickness is clamped to this range
   double thickness_max_mm = 1.5;
+  //! What the extruder can deliver [mm^3/s]; 0 and 0 when the profile does not say. Informational:
+  //! `maam-profile show` derives the tip-speed range it allows for the default bead.
+  double volume_rate_min_mm3_s = 0.0;
+  double volume_rate_max_mm3_s = 0.0;
 
   double platform_top_z_mm = 0.0;         //!< platform top, machine frame at the zero pose
   std::filesystem::path head_mesh;        //!< absolute, resolved against the profile's folder
