@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <random>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -209,4 +210,51 @@ TEST(ProfileValidation, ShippedMeshesAreTheGeneratorsOutput) {
     maam::save_obj(m.mesh, dir / m.file);
     EXPECT_EQ(bytes(dir / m.file), bytes(kProfiles / "meshes" / m.file)) << m.file;
   }
+}
+
+// Seeded random damage to the reference profile: any leaf replaced by another type or a hostile
+// number, the text cut anywhere, random bytes. Loading either succeeds or throws InputError; it
+// never crashes or throws anything else.
+TEST(ProfileValidation, RandomDamageIsAnInputErrorNeverACrash) {
+  const json base = reference();
+  std::vector<std::string> leaves;
+  std::function<void(const json&, const std::string&)> walk = [&](const json& j, const std::string& at) {
+    if (j.is_object())
+      for (const auto& [key, value] : j.items()) walk(value, at + "/" + key);
+    else if (j.is_array())
+      for (std::size_t i = 0; i < j.size(); ++i) walk(j[i], at + "/" + std::to_string(i));
+    if (!at.empty()) leaves.push_back(at);
+  };
+  walk(base, "");
+  const json replacements[] = {nullptr, true, "x", json::array(), json::object(), -1, 0, 1e308, -1e308,
+                               json::array({1, 2, 3, 4}), 4294967296LL, 0.5};
+  std::mt19937_64 rng(20261214);
+  const fs::path dir = scratch();
+  const std::string text = base.dump(2);
+  std::size_t rejected = 0;
+  auto try_load = [&](const std::string& bytes) {
+    const fs::path file = dir / "profile.json";
+    std::ofstream(file, std::ios::binary) << bytes;
+    try {
+      maam::load_machine_profile(file);
+    } catch (const maam::InputError& e) {
+      ++rejected;
+      EXPECT_NE(std::string(e.what()).find("profile.json"), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what() << "\n" << bytes.substr(0, 200);
+    }
+  };
+  for (int i = 0; i < 120; ++i) {
+    json j = base;
+    const std::string& leaf = leaves[rng() % leaves.size()];
+    j[json::json_pointer(leaf)] = replacements[rng() % std::size(replacements)];
+    try_load(j.dump());
+  }
+  for (int i = 0; i < 40; ++i) try_load(text.substr(0, rng() % text.size()));
+  for (int i = 0; i < 20; ++i) {
+    std::string bytes(rng() % 200, '\0');
+    for (char& c : bytes) c = char(rng() % 256);
+    try_load(bytes);
+  }
+  EXPECT_GT(rejected, 140u);
 }
