@@ -13,6 +13,7 @@ option(MAAM_BUILD_TESTS "Build the test suite" ON)
 option(MAAM_BUILD_BENCH "Build the benchmarks" ON)
 option(MAAM_WERROR "Treat warnings in the project's own code as errors" ON)
 option(MAAM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(MAAM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 # Project-wide warning set, applied per target so third-party headers stay quiet.
 add_library(maam_warnings INTERFACE)
@@ -44,6 +45,9 @@ if(MAAM_BUILD_TESTS)
 endif()
 if(MAAM_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(MAAM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 install(DIRECTORY machine_profiles/ DESTINATION share/maam/machine_profiles)

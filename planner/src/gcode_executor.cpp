@@ -188,7 +188,7 @@ class Executor {
         std::size_t eol = text.find('\n', pos);
         if (eol == std::string_view::npos) {
           if (!done) break;
-          if (pos == filled) break;
+          if (pos >= filled) break;  // also after a last line without a newline
           eol = filled;  // last line without a newline
         }
         ++line;

@@ -334,5 +334,14 @@ TEST(GcodeExecutor, IgnoresHomingWordsWithoutNumbers) {
   EXPECT_EQ(s.moves, 1u);
 }
 
+TEST(GcodeExecutor, LastLineWithoutNewlineIsReadOnce) {
+  // Found by fuzzing: a final line without '\n' used to be sliced past the end of the buffer.
+  const MachineProfile m = reference_machine(Dialect::rs274);
+  EXPECT_EQ(run("$", m).lines, 1u);
+  const ExecutionStats s = run("G1 X1 F600\nG1 X2 F600", m);
+  EXPECT_EQ(s.lines, 2u);
+  EXPECT_EQ(s.moves, 2u);
+}
+
 }  // namespace
 }  // namespace maam
