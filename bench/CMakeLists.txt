@@ -5,3 +5,8 @@ target_link_libraries(maam-bench-plan PRIVATE maam::planner maam_warnings CLI11:
 
 add_executable(maam-bench-read read_bench.cpp)
 target_link_libraries(maam-bench-read PRIVATE maam::planner maam_warnings)
+
+find_package(benchmark REQUIRED)
+add_executable(maam-bench-kernels kernels_bench.cpp)
+target_link_libraries(maam-bench-kernels PRIVATE maam::planner maam_warnings benchmark::benchmark)
+target_compile_definitions(maam-bench-kernels PRIVATE MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
