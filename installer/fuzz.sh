@@ -19,8 +19,14 @@ fi
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DMAAM_FUZZ=ON -DMAAM_SANITIZE=ON -DMAAM_BUILD_TESTS=OFF -DMAAM_BUILD_BENCH=OFF -DMAAM_WERROR=OFF
 cmake --build build-fuzz --target gcode_executor_fuzz machine_profile_fuzz waypoint_reader_fuzz
+# Seeds: the shipped profiles, a piece of the bundled sample and of its G-code.
+seeds=build-fuzz/corpus
+mkdir -p "$seeds"/{gcode_executor_fuzz,machine_profile_fuzz,waypoint_reader_fuzz}
+cp machine_profiles/*.json "$seeds/machine_profile_fuzz/"
+head -c 3000 build/samples/dome/waypoint/3.txt > "$seeds/waypoint_reader_fuzz/dome_3.txt"
+build/maam-plan --input build/samples/dome/waypoint --output build-fuzz/dome.gcode --no-collision --no-compare
+head -c 3500 build-fuzz/dome.gcode > "$seeds/gcode_executor_fuzz/dome_head.gcode"
 for target in gcode_executor_fuzz machine_profile_fuzz waypoint_reader_fuzz; do
-  mkdir -p "build-fuzz/corpus/$target"
   echo "fuzz: $target for $seconds s"
-  "build-fuzz/$target" -max_total_time="$seconds" -max_len=4096 "build-fuzz/corpus/$target"
+  "build-fuzz/$target" -max_total_time="$seconds" -max_len=8192 "$seeds/$target"
 done
