@@ -82,5 +82,23 @@ TEST_F(DomePipeline, CollisionRequestedWithoutTheStageIsRefusedClearly) {
   }
 }
 
+TEST_F(DomePipeline, BaselineOutputIsTheComparisonStrategyWrittenTheSameWay) {
+  PipelineOptions o = options();
+  o.baseline_output = true;
+  const PipelineResult baseline = run_pipeline(o);
+  const PipelineResult planned = run_pipeline(options());
+  const auto report = nlohmann::json::parse(baseline.report_json);
+  EXPECT_EQ(report["settings"]["strategy"], "baseline");
+  EXPECT_NE(baseline.gcode.find("; strategy: baseline"), std::string::npos);
+  // Both reports carry the same before/after pair, whichever strategy was written.
+  const auto other = nlohmann::json::parse(planned.report_json);
+  EXPECT_EQ(report["before_after"]["baseline"]["below_band"], other["before_after"]["baseline"]["below_band"]);
+  EXPECT_EQ(report["before_after"]["planned"]["below_band"], other["before_after"]["planned"]["below_band"]);
+  EXPECT_GT(baseline.executed.below_band, planned.executed.below_band);
+  // The baseline loses no waypoint either.
+  EXPECT_EQ(report["waypoints"]["not_printed"], 0);
+  EXPECT_EQ(test::check_segments(o, baseline.gcode).missing, 0u);
+}
+
 }  // namespace
 }  // namespace maam
