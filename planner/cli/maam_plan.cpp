@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   double singular_angle = 0.0;
   double target_speed = 0.0;
 
-  app.add_option("--input", options.input, "waypoint folder (<model>/waypoint with N.txt, NS.txt)")->required();
+  app.add_option("--input", options.input, "waypoint folder (<model>/waypoint with N.txt, NS.txt) or a part-frame tool-vector G-code file (.gcode)")->required();
   app.add_option("--machine", options.machine, "machine profile: a bare name from machine_profiles/ or a JSON file")
       ->capture_default_str();
   app.add_option("--output", output, "G-code file to write")->required();

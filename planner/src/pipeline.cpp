@@ -12,6 +12,7 @@
 #include "maam/error.hpp"
 #include "maam/gcode_writer.hpp"
 #include "maam/layer_thickness.hpp"
+#include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
 
 namespace maam {
@@ -107,6 +108,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
     throw InputError("--no-collision",
                      "collision checking is not available in this version; pass --no-collision to plan "
                      "without it (the report then says collision checking was off)");
+  if (is_toolpath_gcode_file(options.input)) return run_toolpath_gcode_pipeline(options);
 
   auto t = Clock::now();
   const std::filesystem::path profile_file = resolve_machine_profile(options.machine);

@@ -1,0 +1,539 @@
+#include "maam/toolpath_gcode_converter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "maam/error.hpp"
+#include "maam/feed.hpp"
+#include "maam/gcode_executor.hpp"
+#include "maam/version.hpp"
+
+namespace maam {
+namespace {
+
+constexpr int kFeedDecimals = 3;
+
+double pow10(int decimals) {
+  double p = 1.0;
+  for (int i = 0; i < decimals; ++i) p *= 10.0;
+  return p;
+}
+
+std::int64_t units(double value, int decimals) {
+  const double scaled = value * pow10(decimals);
+  if (!std::isfinite(scaled) || std::abs(scaled) > 9.0e15) return 0;
+  return std::llround(scaled);
+}
+
+//! k / 10^decimals without trailing zeros: compact, and the same double a reader gets back.
+void append_compact(std::string& out, std::int64_t k, int decimals) {
+  if (k < 0) out.push_back('-');
+  std::uint64_t u = k < 0 ? std::uint64_t(0) - std::uint64_t(k) : std::uint64_t(k);
+  std::string digits;
+  do {
+    digits.push_back(char('0' + u % 10));
+    u /= 10;
+  } while (u != 0 || int(digits.size()) <= decimals);
+  std::reverse(digits.begin(), digits.end());
+  std::string frac = digits.substr(digits.size() - std::size_t(decimals));
+  while (!frac.empty() && frac.back() == '0') frac.pop_back();
+  out.append(digits, 0, digits.size() - std::size_t(decimals));
+  if (!frac.empty()) {
+    out.push_back('.');
+    out += frac;
+  }
+}
+
+double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
+  return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
+}
+
+}  // namespace
+
+ToolpathGcodeConverter::ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings)
+    : profile_(std::move(profile)), settings_(settings), chain_(profile_.chain()) {
+  cur_ = pose_of(AxisConfig{});
+}
+
+Vec3 ToolpathGcodeConverter::offset() const {
+  if (profile_.tools.empty()) return Vec3::Zero();
+  const std::size_t t = tool_ >= 0 && std::size_t(tool_) < profile_.tools.size() ? std::size_t(tool_) : 0;
+  return profile_.tools[t].offset_mm;
+}
+
+ToolpathGcodeConverter::Pose ToolpathGcodeConverter::pose_of(const AxisConfig& q) const {
+  Pose p;
+  const bool tcp = profile_.dialect == Dialect::tcp;
+  for (int i = 0; i < 2; ++i) {
+    p.words[std::size_t(3 + i)] = units(rad_to_deg(q.rotary_rad[std::size_t(i)]), profile_.precision_rotary);
+    p.axes.rotary_rad[std::size_t(i)] = deg_to_rad(double(p.words[std::size_t(3 + i)]) / pow10(profile_.precision_rotary));
+  }
+  const Vec3 tip = chain_.forward(q, offset()).tip_mm;
+  const Vec3& lin = tcp ? tip : q.linear_mm;
+  Vec3 values;
+  for (int i = 0; i < 3; ++i) {
+    p.words[std::size_t(i)] = units(lin[i], profile_.precision_linear);
+    values[i] = double(p.words[std::size_t(i)]) / pow10(profile_.precision_linear);
+  }
+  p.axes.linear_mm = tcp ? chain_.linear_for(values, p.axes.rotary_rad, offset()) : values;
+  const ToolPose fk = chain_.forward(p.axes, offset());
+  p.tip_mm = fk.tip_mm;
+  p.axis = fk.axis;
+  return p;
+}
+
+//! The IK solution nearest the current axes (continuous axes unwrapped near them), in range.
+std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, const Vec3& n) const {
+  const int sa = chain_.singular_axis();
+  const OrientationSolutions s = chain_.inverse_orientation(n, cur_.axes.rotary_rad[std::size_t(sa)]);
+  std::optional<AxisConfig> best;
+  double best_turn = 0.0;
+  for (int k = 0; k < s.count; ++k) {
+    std::array<std::vector<double>, 2> values;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const RotaryAxis& axis = profile_.rotary[a];
+      const double v = s.rotary_rad[std::size_t(k)][a];
+      if (axis.continuous) {
+        values[a].push_back(unwrap_near(v, cur_.axes.rotary_rad[a]));
+        continue;
+      }
+      for (int turn = -2; turn <= 2; ++turn) {
+        const double x = v + 2.0 * kPi * turn;
+        if (x >= axis.min_rad - 1e-9 && x <= axis.max_rad + 1e-9) values[a].push_back(std::clamp(x, axis.min_rad, axis.max_rad));
+      }
+    }
+    for (double r0 : values[0])
+      for (double r1 : values[1]) {
+        AxisConfig q;
+        q.rotary_rad = {r0, r1};
+        q.linear_mm = chain_.linear_for(tip, q.rotary_rad, offset());
+        bool in_range = true;
+        for (int i = 0; i < 3; ++i)
+          in_range = in_range && q.linear_mm[i] >= profile_.linear[std::size_t(i)].min_mm - 1e-9 &&
+                     q.linear_mm[i] <= profile_.linear[std::size_t(i)].max_mm + 1e-9;
+        if (!in_range) continue;
+        const double turn = std::abs(r0 - cur_.axes.rotary_rad[0]) + std::abs(r1 - cur_.axes.rotary_rad[1]);
+        if (!best || turn < best_turn - 1e-12) {
+          best = q;
+          best_turn = turn;
+        }
+      }
+  }
+  return best;
+}
+
+void ToolpathGcodeConverter::note(std::string& out, std::size_t line, const std::string& message) {
+  // Where: the layer, not the line number, which depends on where the host put its header.
+  out += "; maam: ";
+  out += layer_ < 0 ? std::string("before the first layer: ") : fmt::format("layer {}: ", layer_);
+  for (char c : message) out += (c == '\n' || c == '\r') ? ' ' : c;
+  out += '\n';
+  report_.notes.push_back({line, message});
+}
+
+void ToolpathGcodeConverter::preamble(std::string& out) {
+  if (preamble_done_) return;
+  preamble_done_ = true;
+  out += fmt::format("; maam {}: machine axes for profile {} (dialect {}), singular angle {:.3f} deg\n", version(),
+                     profile_.name, to_string(profile_.dialect), rad_to_deg(settings_.singular_angle_rad));
+  out += "G90\n";
+  if (profile_.dialect == Dialect::inverse_time) out += "G93\n";
+  else if (profile_.dialect != Dialect::marlin) out += "G94\n";
+}
+
+void ToolpathGcodeConverter::forget_pose() { pose_known_ = false; }
+
+void ToolpathGcodeConverter::write_move(std::string& out, const char* g, const Pose& to, std::string_view e_text,
+                                        double time_s, bool force_f) {
+  out += g;
+  const bool g93 = profile_.dialect == Dialect::inverse_time;
+  for (int i = 0; i < 5; ++i) {
+    const std::size_t k = std::size_t(i);
+    if (pose_known_ && to.words[k] == cur_.words[k] && !force_f) continue;
+    out += ' ';
+    out += i < 3 ? profile_.linear[k].letter : profile_.rotary[k - 3].letter;
+    append_compact(out, to.words[k], i < 3 ? profile_.precision_linear : profile_.precision_rotary);
+  }
+  if (!e_text.empty()) {
+    out += " E";
+    out += e_text;
+  }
+  const bool rapid = g[1] == '0' && (profile_.dialect == Dialect::rs274 || profile_.dialect == Dialect::tcp);
+  if (!rapid) {
+    const double tip_len = profile_.dialect == Dialect::tcp ? (to.tip_mm - cur_.tip_mm).norm() : 0.0;
+    const double feed = feed_word(cur_.axes, to.axes, tip_len, time_s, profile_);
+    const std::int64_t f = std::max<std::int64_t>(1, units(feed, kFeedDecimals));
+    if (g93 || !last_f_ || *last_f_ != f) {
+      out += " F";
+      append_compact(out, f, kFeedDecimals);
+      last_f_ = f;
+    }
+  }
+  out += '\n';
+  cur_ = to;
+  pose_known_ = true;
+}
+
+void ToolpathGcodeConverter::straight_travel(std::string& out, const AxisConfig& target) {
+  const Pose to = pose_of(target);
+  if (pose_known_ && to.words == cur_.words) return;
+  const double t = segment_time_s(cur_.axes, to.axes, (to.tip_mm - cur_.tip_mm).norm(),
+                                  profile_.travel.travel_speed_mm_s, profile_);
+  write_move(out, profile_.dialect == Dialect::inverse_time ? "G1" : "G0", to, {}, t, false);
+}
+
+//! Like the writer's travels: a large reorientation lifts along the nozzle and goes over the
+//! part at the safe height; a small one moves straight.
+void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) {
+  ++report_.travels;
+  const Pose to = pose_of(target);
+  if (pose_known_ && to.words == cur_.words) return;
+  const double safe_z = profile_.travel.safe_z_mm;
+  if (!pose_known_ || rotary_turn(cur_.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
+    if (pose_known_) {
+      AxisConfig lifted = cur_.axes;
+      lifted.linear_mm = chain_.linear_for(cur_.tip_mm + profile_.travel.lift_mm * cur_.axis, cur_.axes.rotary_rad, offset());
+      straight_travel(out, lifted);
+    }
+    AxisConfig above = to.axes;
+    above.linear_mm = chain_.linear_for(to.tip_mm + profile_.travel.lift_mm * to.axis, to.axes.rotary_rad, offset());
+    if (safe_z > 0.0) {
+      AxisConfig up = cur_.axes;
+      up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
+      if (!pose_known_) {  // only Z is trusted: lift it alone before anything turns
+        out += fmt::format("G0 {}", profile_.linear[2].letter);
+        append_compact(out, units(safe_z, profile_.precision_linear), profile_.precision_linear);
+        out += '\n';
+        up = above;
+        up.linear_mm.z() = std::max(above.linear_mm.z(), safe_z);
+        cur_ = pose_of(up);
+        pose_known_ = false;  // X/Y/rotaries still unknown: write every word next
+        AxisConfig over = above;
+        over.linear_mm.z() = up.linear_mm.z();
+        straight_travel(out, over);
+      } else {
+        straight_travel(out, up);
+        AxisConfig over = above;
+        over.linear_mm.z() = std::max(up.linear_mm.z(), above.linear_mm.z());
+        straight_travel(out, over);
+      }
+    } else if (!pose_known_) {
+      straight_travel(out, above);
+    }
+    straight_travel(out, above);
+  }
+  straight_travel(out, target);
+}
+
+void ToolpathGcodeConverter::extrude_only(std::string& out, double e_word, double amount_mm) {
+  const double speed = profile_.travel.retract_speed_mm_s;
+  if (!(speed > 0.0) || amount_mm == 0.0) return;
+  out += "G1 E";
+  append_compact(out, units(e_word, 5), 5);
+  const double t = std::abs(amount_mm) / speed;
+  out += " F";
+  const double feed = profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed * 60.0;
+  const std::int64_t f = std::max<std::int64_t>(1, units(feed, kFeedDecimals));
+  append_compact(out, f, kFeedDecimals);
+  out += '\n';
+  last_f_ = profile_.dialect == Dialect::inverse_time ? std::nullopt : std::optional<std::int64_t>(f);
+}
+
+std::string ToolpathGcodeConverter::convert(std::string_view chunk) {
+  std::string out;
+  out.reserve(chunk.size() + chunk.size() / 2 + 256);
+  std::size_t pos = 0;
+  while (pos < chunk.size()) {
+    std::size_t eol = chunk.find('\n', pos);
+    const bool newline = eol != std::string_view::npos;
+    if (!newline) eol = chunk.size();
+    ToolpathLine l = reader_.read(chunk.substr(pos, eol - pos));
+    pos = eol + 1;
+    if (l.kind == ToolpathLineKind::layer && !unit_.empty()) flush_unit(out);
+    unit_.push_back({std::move(l), newline});
+  }
+  if (!unit_.empty()) flush_unit(out);
+  return out;
+}
+
+void ToolpathGcodeConverter::flush_unit(std::string& out) {
+  ++report_.units;
+  report_.lines += unit_.size();
+  const std::size_t n = unit_.size();
+
+  // Extruding runs: consecutive extruding moves; lines that do not move the tip stay inside a run.
+  constexpr std::size_t kNone = std::size_t(-1);
+  std::vector<std::size_t> target_id(n, kNone);   // waypoint a line's move reaches
+  std::vector<std::size_t> start_id(n, kNone);    // for a run's first line: the run's start waypoint
+  PrintJob job;
+  std::vector<std::size_t> waypoint_line;         // id -> input line
+  Toolpath* run = nullptr;
+  for (std::size_t i = 0; i < n; ++i) {
+    const ToolpathLine& l = unit_[i].line;
+    const bool moving = (l.kind == ToolpathLineKind::move && l.moves) || l.kind == ToolpathLineKind::relative_move ||
+                        l.kind == ToolpathLineKind::malformed;
+    if (!moving) continue;
+    if (!l.extruding()) {
+      run = nullptr;
+      continue;
+    }
+    if (!run) {
+      Layer layer;
+      layer.support = l.tool != 0 && l.tool == profile_.support_tool;
+      job.layers.push_back(std::move(layer));
+      run = &job.layers.back().toolpaths.emplace_back();
+      Waypoint s;
+      s.position_mm = l.from_mm;
+      s.orientation = l.from_orientation;
+      s.id = waypoint_line.size();
+      s.source_line = std::uint32_t(l.line);
+      start_id[i] = s.id;
+      waypoint_line.push_back(l.line);
+      run->waypoints.push_back(s);
+    }
+    Waypoint w;
+    w.position_mm = l.to_mm;
+    w.orientation = l.orientation;
+    w.id = waypoint_line.size();
+    w.source_line = std::uint32_t(l.line);
+    target_id[i] = w.id;
+    waypoint_line.push_back(l.line);
+    run->waypoints.push_back(w);
+  }
+  for (Layer& layer : job.layers)
+    for (Toolpath& path : layer.toolpaths)
+      for (Waypoint& w : path.waypoints) {
+        w.thickness_mm = 0.2;
+        w.width_mm = profile_.default_width_mm;
+      }
+  report_.toolpaths += job.layers.size();
+  report_.waypoints += waypoint_line.size();
+
+  // Every occurrence of each waypoint in the trajectory: the first is the arrival, a second one
+  // the resume after a break.
+  std::vector<std::vector<AxisConfig>> configs(waypoint_line.size());
+  std::vector<std::string> unreachable(waypoint_line.size());
+  if (!job.layers.empty()) {
+    const PlanResult plan_result = plan(job, profile_, settings_);
+    report_.breaks += plan_result.summary.breaks.size();
+    report_.singular_waypoints += plan_result.summary.singular_waypoints;
+    for (const SkippedWaypoint& s : plan_result.summary.not_printed)
+      if (s.id < unreachable.size()) unreachable[s.id] = s.reason;
+    // Each unit is planned afresh from C = 0: turn continuous axes by whole turns to stay near
+    // where the machine is, so a layer change does not unwind them.
+    std::array<double, 2> shift{0.0, 0.0};
+    for (const TrajectoryPath& p : plan_result.trajectory.paths) {
+      if (p.points.empty()) continue;
+      for (std::size_t a = 0; a < 2; ++a)
+        if (profile_.rotary[a].continuous)
+          shift[a] = 2.0 * kPi * std::round((cur_.axes.rotary_rad[a] - p.points.front().axes.rotary_rad[a]) / (2.0 * kPi));
+      break;
+    }
+    for (const TrajectoryPath& p : plan_result.trajectory.paths)
+      for (const TrajectoryPoint& pt : p.points) {
+        AxisConfig q = pt.axes;
+        for (std::size_t a = 0; a < 2; ++a) q.rotary_rad[a] += shift[a];
+        if (pt.waypoint.id < configs.size()) configs[pt.waypoint.id].push_back(q);
+      }
+  }
+
+  // The start of the run a travel leads to: the next moving line, when it opens a run.
+  auto run_after = [&](std::size_t i) -> std::size_t {
+    for (std::size_t k = i + 1; k < n; ++k) {
+      const ToolpathLine& l = unit_[k].line;
+      if (l.kind == ToolpathLineKind::move && !l.moves) continue;
+      if (l.kind == ToolpathLineKind::move || l.kind == ToolpathLineKind::relative_move ||
+          l.kind == ToolpathLineKind::malformed)
+        return start_id[k];
+      if (l.kind == ToolpathLineKind::layer) return kNone;
+    }
+    return kNone;
+  };
+
+  std::size_t previous_id = kNone;  // waypoint the current run is at
+  for (std::size_t i = 0; i < n; ++i) {
+    const ToolpathLine& l = unit_[i].line;
+    auto raw = [&] {
+      out += l.text;
+      if (unit_[i].newline) out += '\n';
+    };
+    tool_ = l.tool;
+    switch (l.kind) {
+      case ToolpathLineKind::other:
+      case ToolpathLineKind::layer:
+        if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
+        raw();
+        // A host line with its own F changes the firmware's modal feed.
+        if (l.text.find('F') != std::string_view::npos) last_f_.reset();
+        continue;
+      case ToolpathLineKind::malformed:
+        note(out, l.line, fmt::format("not used ({}): {}", l.message, l.text));
+        previous_id = kNone;
+        continue;
+      case ToolpathLineKind::relative_move:
+        if (!relative_note_done_) {
+          relative_note_done_ = true;
+          note(out, l.line, "G91 relative moves pass through unchanged: they move machine axes, not the part frame");
+        }
+        raw();
+        pose_known_ = false;
+        last_f_.reset();
+        previous_id = kNone;
+        continue;
+      case ToolpathLineKind::move:
+        break;
+    }
+    if (!l.moves) {
+      if (l.has_e && l.e_amount_mm != 0.0) {
+        preamble(out);
+        // Retractions and primes: only the extruder moves, at the host's feed.
+        const double speed = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : profile_.travel.retract_speed_mm_s;
+        out += "G1 E";
+        out += l.e_text;
+        const double t = std::abs(l.e_amount_mm) / speed;
+        const double feed = profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed * 60.0;
+        const std::int64_t f = std::max<std::int64_t>(1, units(feed, kFeedDecimals));
+        out += " F";
+        append_compact(out, f, kFeedDecimals);
+        out += '\n';
+        last_f_ = profile_.dialect == Dialect::inverse_time ? std::nullopt : std::optional<std::int64_t>(f);
+      }
+      continue;  // feed-only lines: every move below carries the F it needs
+    }
+    preamble(out);
+    if (!l.extruding()) {
+      previous_id = kNone;
+      const std::size_t next = run_after(i);
+      std::optional<AxisConfig> target;
+      if (next != kNone && !configs[next].empty())
+        target = configs[next].front();
+      if (!target) target = nearest_ik(l.to_mm, l.orientation);
+      if (!target) {
+        note(out, l.line, "travel target unreachable on this machine (no IK solution in the axis ranges); skipped");
+        continue;
+      }
+      travel(out, *target);
+      continue;
+    }
+    // An extruding segment a -> b.
+    if (!vertical_note_done_ && !reader_.saw_orientation()) {
+      vertical_note_done_ = true;
+      note(out, l.line, "no I J K nozzle vectors so far: printing with a vertical nozzle (a 3-axis print on this 5-axis machine)");
+    }
+    const std::size_t a = start_id[i] != kNone ? start_id[i] : previous_id;
+    const std::size_t b = target_id[i];
+    previous_id = b;
+    if (a == kNone || configs[a].empty() || configs[b].empty()) {
+      ++report_.skipped_segments;
+      const std::size_t bad = (a == kNone || configs[a].empty()) ? a : b;
+      const std::string why = bad != kNone && !unreachable[bad].empty() ? unreachable[bad] : "waypoint not reachable";
+      note(out, l.line, fmt::format("segment not printed: {}", why));
+      if (!l.relative_e) {
+        out += "G92 E";
+        append_compact(out, units(l.e_absolute_mm, 5), 5);
+        out += '\n';
+      }
+      continue;
+    }
+    if (!pose_known_ || pose_of(configs[a].back()).words != cur_.words) travel(out, configs[a].back());
+    const Pose to = pose_of(configs[b].front());
+    double length = (l.to_mm - l.from_mm).norm();
+    length = std::max(length, (to.tip_mm - cur_.tip_mm).norm());
+    const double v_host = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : settings_.target_speed_mm_s;
+    const double v = std::clamp(v_host, profile_.tip_speed_min_mm_s, profile_.tip_speed_max_mm_s);
+    const double t = segment_time_s(cur_.axes, to.axes, length, v, profile_);
+    write_move(out, "G1", to, l.e_text, t, false);
+    ++report_.printed_segments;
+    if (configs[b].size() > 1) {
+      // A break: the tip stops here, retracts, lifts, turns and comes back to the same point.
+      const double r = profile_.travel.retract_mm;
+      const double e_back = l.relative_e ? -r : l.e_absolute_mm - r;
+      const double e_fwd = l.relative_e ? r : l.e_absolute_mm;
+      extrude_only(out, e_back, r);
+      travel(out, configs[b].back());
+      extrude_only(out, e_fwd, r);
+    }
+  }
+  unit_.clear();
+}
+
+PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
+  const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
+  const MachineProfile profile = load_machine_profile(profile_file);
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  if (options.singular_angle_deg) {
+    const double a = *options.singular_angle_deg;
+    if (!(a > 0.0 && a < 45.0))
+      throw InputError("--singular-angle", fmt::format("{} deg is outside (0, 45); use a few degrees, e.g. 6", a));
+    settings.singular_angle_rad = deg_to_rad(a);
+  }
+  if (options.target_speed_mm_s) settings.target_speed_mm_s = *options.target_speed_mm_s;
+  if (options.baseline_output) settings.strategy = Strategy::baseline;
+  std::ifstream in(options.input, std::ios::binary);
+  if (!in) throw InputError(options.input.string(), "cannot open the G-code file; check the path");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ToolpathGcodeRun run = convert_toolpath_gcode_file(text, profile, settings, options.input.string());
+  PipelineResult result;
+  result.gcode = std::move(run.gcode);
+  result.report_json = std::move(run.report_json);
+  result.waypoints_read = run.report.waypoints;
+  result.summary.toolpaths = run.report.toolpaths;
+  result.summary.waypoints_planned = run.report.waypoints;
+  std::istringstream again(result.gcode);
+  try {
+    result.executed = execute_gcode(again, profile);
+  } catch (const InputError&) {
+    // pass-through lines the re-reader does not model (G91 end code): the report says so
+  }
+  return result;
+}
+
+ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
+                                             const PlannerSettings& settings, const std::string& source_name) {
+  ToolpathGcodeConverter converter(profile, settings);
+  ToolpathGcodeRun run;
+  run.gcode = converter.convert(text);
+  run.report = converter.report();
+  using json = nlohmann::ordered_json;
+  json notes = json::array();
+  for (const ConverterNote& n : run.report.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
+  json executed;
+  try {
+    std::istringstream in(run.gcode);
+    const ExecutionStats e = execute_gcode(in, profile);
+    executed = {{"extruding_segments", e.extruding_segments},
+                {"below_band", e.below_band},
+                {"above_band", e.above_band},
+                {"out_of_band_share", e.out_of_band_share()},
+                {"print_time_s", e.print_time_s},
+                {"filament_mm", e.filament_mm}};
+  } catch (const InputError& e) {
+    executed = {{"error", std::string("the output cannot be re-read: ") + e.what()}};
+  }
+  json report;
+  report["program"] = {{"name", "maam-plan"}, {"version", version()}};
+  report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", run.report.lines}};
+  report["machine"] = {{"name", profile.name}, {"dialect", to_string(profile.dialect)}};
+  report["settings"] = {{"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
+                        {"target_speed_mm_s", settings.target_speed_mm_s}};
+  report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
+  report["units"] = run.report.units;
+  report["toolpaths"] = run.report.toolpaths;
+  report["waypoints"] = run.report.waypoints;
+  report["segments"] = {{"printed", run.report.printed_segments}, {"not_printed", run.report.skipped_segments}};
+  report["breaks"] = run.report.breaks;
+  report["singular_waypoints"] = run.report.singular_waypoints;
+  report["travels"] = run.report.travels;
+  report["notes"] = notes;
+  report["executed"] = executed;
+  run.report_json = report.dump(2);
+  return run;
+}
+
+}  // namespace maam
