@@ -30,6 +30,9 @@ find_package(tinyobjloader REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# The slicer plugin (proto/, plugin/) needs gRPC; the planner library does not.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
@@ -37,10 +40,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 set(MAAM_DATA_DIR "${CMAKE_INSTALL_PREFIX}/share/maam" CACHE PATH "Installed data folder")
 
 add_subdirectory(planner)
+add_subdirectory(proto)
+add_subdirectory(plugin)
 
 if(MAAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(tests/plugin)
 endif()
 if(MAAM_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,0 +1,61 @@
+#include "plugin_settings.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace maam::plugin {
+namespace {
+
+//! The value of `key`: an exact match, else the first key ending in "__<key>" (map order, so the
+//! choice is deterministic when a stale and a current package both sent one).
+const std::string* find(const std::map<std::string, std::string>& values, const std::string& key) {
+  if (auto it = values.find(key); it != values.end()) return &it->second;
+  const std::string suffix = "__" + key;
+  for (const auto& [k, v] : values)
+    if (k.size() > suffix.size() && k.compare(k.size() - suffix.size(), suffix.size(), suffix) == 0) return &v;
+  return nullptr;
+}
+
+std::optional<bool> as_bool(const std::string& v) {
+  if (v == "True" || v == "true" || v == "1") return true;
+  if (v == "False" || v == "false" || v == "0") return false;
+  return std::nullopt;
+}
+
+std::optional<double> as_number(const std::string& v) {
+  double x = 0.0;
+  const auto r = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
+}  // namespace
+
+PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& values) {
+  PluginSettings s;
+  if (const std::string* v = find(values, "maam_enable")) {
+    if (auto b = as_bool(*v)) s.enable = *b;
+    else s.problems.push_back("maam_enable = '" + *v + "' is not True/False: 5-axis planning stays off");
+  }
+  if (const std::string* v = find(values, "maam_machine"); v && !v->empty()) s.machine = *v;
+  if (const std::string* v = find(values, "maam_profile_file")) s.profile_file = *v;
+  if (const std::string* v = find(values, "maam_singular_angle"); v && !v->empty()) {
+    const auto x = as_number(*v);
+    if (x && *x > 0.0 && *x < 45.0) s.singular_angle_deg = *x;
+    else s.problems.push_back("maam_singular_angle = '" + *v + "' is not a number in (0, 45) deg: the profile's angle is used");
+  }
+  if (const std::string* v = find(values, "maam_collision")) {
+    if (auto b = as_bool(*v)) s.collision = *b;
+    else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: treated as off");
+  }
+  return s;
+}
+
+std::string renamed_key(const std::string& key, const std::string& package_version) {
+  std::string v = package_version;
+  for (char& c : v)
+    if (c == '.') c = '_';
+  return "_plugin__maam__" + v + "__" + key;
+}
+
+}  // namespace maam::plugin

@@ -1,0 +1,69 @@
+// Per-slice state: the settings one engine broadcast and the converter that carries the earlier
+// chunks' state. Keyed by the engine's `cura-engine-uuid`; dropped after an idle timeout because
+// no call says that a slice is over.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "maam/toolpath_gcode_converter.hpp"
+#include "plugin_settings.hpp"
+
+namespace maam::plugin {
+
+//! The most the engine receives in one answer (gRPC's default), less the message's own framing.
+constexpr std::size_t kEngineReceiveLimit = std::size_t(4) << 20;
+constexpr std::size_t kAnswerLimit = kEngineReceiveLimit - 16;
+
+struct Answer {
+  std::string gcode;
+  bool ok = true;                         //!< false: the chunk cannot be answered at all
+  std::string error;                      //!< why, for the error status
+};
+
+class SliceSession {
+ public:
+  explicit SliceSession(std::filesystem::path profiles_dir) : profiles_dir_(std::move(profiles_dir)) {}
+
+  void set_settings(PluginSettings settings);
+  //! One postprocess call. Never throws; recoverable problems become comments.
+  Answer postprocess(std::string_view chunk, std::size_t answer_limit = kAnswerLimit);
+
+  std::mutex mutex;                       //!< calls of one slice are sequential; this keeps them so
+  std::chrono::steady_clock::time_point last_used = std::chrono::steady_clock::now();
+
+ private:
+  bool ensure_converter(std::string& notes);
+
+  std::filesystem::path profiles_dir_;
+  PluginSettings settings_;
+  std::optional<ToolpathGcodeConverter> converter_;
+  std::string failure_;                   //!< why planning is off for this slice
+  bool failure_noted_ = false;
+  bool settings_noted_ = false;
+};
+
+class SliceStore {
+ public:
+  SliceStore(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout)
+      : profiles_dir_(std::move(profiles_dir)), idle_timeout_(idle_timeout) {}
+
+  //! The slice's session, created on first use; idle ones are dropped on the way.
+  std::shared_ptr<SliceSession> get(const std::string& uuid);
+  std::size_t size();
+
+ private:
+  std::mutex mutex_;
+  std::filesystem::path profiles_dir_;
+  std::chrono::seconds idle_timeout_;
+  std::map<std::string, std::shared_ptr<SliceSession>> sessions_;
+};
+
+}  // namespace maam::plugin
