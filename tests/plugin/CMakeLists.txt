@@ -1,0 +1,18 @@
+# Plugin tests: their own binary (it links gRPC) and the end-to-end cases through maam-host.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+
+add_executable(maam_plugin_tests plugin_test.cpp ${PROJECT_SOURCE_DIR}/plugin/host/semver_range.cpp)
+target_include_directories(maam_plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/host)
+target_link_libraries(maam_plugin_tests PRIVATE maam_plugin_core maam_warnings GTest::gtest GTest::gtest_main fmt::fmt)
+target_compile_definitions(maam_plugin_tests PRIVATE MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(maam_plugin_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  TEST_PREFIX "plugin.")
+
+foreach(case orders passthrough renamed_keys big_body answer_too_big interleaved robust listen simple_curve)
+  add_test(NAME host.${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+            ${PROJECT_SOURCE_DIR}/../shared)
+  set_tests_properties(host.${case} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "^SKIP:")
+endforeach()

@@ -1,0 +1,146 @@
+// The plugin's own logic without a network: settings matching, the engine's range check,
+// per-slice sessions and their answer limit.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <thread>
+
+#include "converters.hpp"
+#include "plugin_settings.hpp"
+#include "semver_range.hpp"
+#include "slice_session.hpp"
+
+namespace maam::plugin {
+namespace {
+
+const char* kProfiles = MAAM_SOURCE_DIR "/machine_profiles";
+
+std::string sample_body() {
+  std::string s = ";FLAVOR:Marlin\nM83\n;LAYER:0\nG0 X0 Y0 Z0.2\n";
+  for (int i = 1; i <= 40; ++i) s += fmt::format("G1 X{} Y{} I0.3 J0 K0.954 E0.05 F1200\n", i, i % 3);
+  s += ";LAYER:1\nG0 X0 Y0 Z0.4\n";
+  for (int i = 1; i <= 40; ++i) s += fmt::format("G1 X{} Y{} Z0.4 E0.05\n", i, i % 2);
+  return s;
+}
+
+TEST(PluginSettings, MatchesRenamedKeysOfAnyPackageVersion) {
+  const PluginSettings s = parse_plugin_settings({{renamed_key("maam_enable", "7.1.2"), "True"},
+                                                  {"_plugin__maam__0_9_0__maam_machine", "other_machine"},
+                                                  {"machine_name", "x"}});
+  EXPECT_TRUE(s.enable);
+  EXPECT_EQ(s.machine, "other_machine");
+  EXPECT_EQ(renamed_key("maam_enable", "1.0.0"), "_plugin__maam__1_0_0__maam_enable");
+}
+
+TEST(PluginSettings, UnusableValuesAreReportedNotFatal) {
+  const PluginSettings s = parse_plugin_settings({{"maam_enable", "perhaps"}, {"maam_singular_angle", "90"}});
+  EXPECT_FALSE(s.enable);
+  EXPECT_FALSE(s.singular_angle_deg.has_value());
+  EXPECT_EQ(s.problems.size(), 2u);
+  const PluginSettings t = parse_plugin_settings({{"x__maam_singular_angle", "4.5"}});
+  ASSERT_TRUE(t.singular_angle_deg.has_value());
+  EXPECT_DOUBLE_EQ(*t.singular_angle_deg, 4.5);
+}
+
+TEST(SemverRange, JudgesLikeTheEngine) {
+  using host::check_range;
+  using host::RangeVerdict;
+  EXPECT_EQ(check_range("0.1.0-alpha", ">=0.0.1 <0.2.0"), RangeVerdict::matches);
+  EXPECT_EQ(check_range("0.1.0-alpha", ">=0.1.0 <0.2.0"), RangeVerdict::does_not_match);
+  EXPECT_EQ(check_range("0.1.0-alpha", "^0.1.0"), RangeVerdict::engine_hangs);
+  EXPECT_EQ(check_range("0.1.0-alpha", "~0.1.0"), RangeVerdict::engine_hangs);
+  EXPECT_EQ(check_range("0.1.0-alpha", "*"), RangeVerdict::engine_hangs);
+  EXPECT_EQ(check_range("0.1.0-alpha", "<0.0.5 || >=0.1.0-alpha"), RangeVerdict::matches);
+  EXPECT_EQ(check_range("0.1.0-alpha", ">=banana"), RangeVerdict::unparsable);
+}
+
+TEST(SlotIds, RoundTripThroughExplicitSwitches) {
+  const SlotIdConverter c;
+  for (auto id : {cura::plugins::v0::SETTINGS_BROADCAST, cura::plugins::v0::POSTPROCESS_MODIFY,
+                  cura::plugins::v0::GCODE_PATHS_MODIFY, cura::plugins::v0::DIALECT_GENERATE})
+    EXPECT_EQ(c(c(id)), id);
+  EXPECT_EQ(c(cura::plugins::v0::POSTPROCESS_MODIFY), Slot::postprocess_modify);
+}
+
+TEST(BroadcastSettings, GlobalSettingsWinOverTheFirstExtruder) {
+  cura::plugins::slots::broadcast::v0::BroadcastServiceSettingsRequest r;
+  (*r.mutable_global_settings()->mutable_settings())[renamed_key("maam_enable", "0.1.0")] = "True";
+  auto* e = r.add_extruder_settings()->mutable_settings();
+  (*e)[renamed_key("maam_enable", "0.1.0")] = "False";
+  (*e)[renamed_key("maam_machine", "0.1.0")] = "from_extruder";
+  const PluginSettings s = BroadcastSettingsConverter{}(r);
+  EXPECT_TRUE(s.enable);
+  EXPECT_EQ(s.machine, "from_extruder");
+}
+
+TEST(SliceSession, CheckboxOffIsByteIdentical) {
+  SliceSession session(kProfiles);
+  const std::string body = sample_body() + "odd line \x01 without newline";
+  const Answer a = session.postprocess(body);
+  ASSERT_TRUE(a.ok);
+  EXPECT_EQ(a.gcode, body);
+}
+
+TEST(SliceSession, ChunkingDoesNotChangeTheOutput) {
+  PluginSettings on;
+  on.enable = true;
+  const std::string body = sample_body();
+  SliceSession whole(kProfiles);
+  whole.set_settings(on);
+  const Answer w = whole.postprocess(body);
+  ASSERT_TRUE(w.ok);
+  EXPECT_NE(w.gcode, body);
+  EXPECT_NE(w.gcode.find(" B"), std::string::npos) << "tilted input must turn the rotary axes";
+  SliceSession split(kProfiles);
+  split.set_settings(on);
+  const std::size_t cut = body.find(";LAYER:1");
+  std::string joined = split.postprocess(body.substr(0, cut)).gcode;
+  joined += split.postprocess("").gcode;
+  joined += split.postprocess(body.substr(cut)).gcode;
+  EXPECT_EQ(joined, w.gcode);
+}
+
+TEST(SliceSession, UnknownProfileLeavesTheGcodeUnchangedWithAComment) {
+  PluginSettings on;
+  on.enable = true;
+  on.machine = "no_such_machine";
+  SliceSession session(kProfiles);
+  session.set_settings(on);
+  const std::string body = sample_body();
+  const Answer a = session.postprocess(body);
+  ASSERT_TRUE(a.ok);
+  ASSERT_TRUE(a.gcode.starts_with("; maam: 5-axis planning off"));
+  EXPECT_EQ(a.gcode.substr(a.gcode.find('\n') + 1), body);
+  EXPECT_EQ(session.postprocess(body).gcode, body) << "the comment is written once per slice";
+}
+
+TEST(SliceSession, AnswerOverTheLimitFallsBackToTheChunk) {
+  PluginSettings on;
+  on.enable = true;
+  SliceSession session(kProfiles);
+  session.set_settings(on);
+  const std::string body = sample_body();
+  const Answer a = session.postprocess(body, body.size() + 200);  // the planned answer is larger
+  ASSERT_TRUE(a.ok);
+  EXPECT_NE(a.gcode.find("would exceed"), std::string::npos);
+  EXPECT_EQ(a.gcode.substr(a.gcode.find('\n') + 1), body);
+  const Answer b = session.postprocess(body, body.size() - 1);  // not even the chunk fits
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.error.find("smaller chunks"), std::string::npos);
+}
+
+TEST(SliceStore, SlicesStayApartAndIdleOnesAreDropped) {
+  SliceStore store(kProfiles, std::chrono::seconds(0));
+  auto a = store.get("a");
+  auto b = store.get("b");
+  EXPECT_NE(a.get(), b.get());
+  EXPECT_EQ(store.get("a").get(), a.get());
+  a.reset();
+  b.reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  store.get("c");  // sweeps the idle ones
+  EXPECT_EQ(store.size(), 1u);
+}
+
+}  // namespace
+}  // namespace maam::plugin
