@@ -1,0 +1,158 @@
+// The tool-vector G-code dialect: the reader's modal state, and the converter's promises — the
+// output does not depend on the chunking, bad lines become comments, nothing is lost.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <sstream>
+
+#include "maam/gcode_executor.hpp"
+#include "maam/sample_shapes.hpp"
+#include "maam/toolpath_gcode_converter.hpp"
+#include "maam/toolpath_gcode_reader.hpp"
+#include "test_machines.hpp"
+
+namespace maam {
+namespace {
+
+std::string dome_dialect() {
+  SampleModel dome = make_dome({});
+  for (Layer& l : dome.job.layers)
+    for (Toolpath& p : l.toolpaths)
+      for (Waypoint& w : p.waypoints) w.thickness_mm = 0.3;
+  return write_toolpath_gcode(dome.job, 1.75, 1200.0);
+}
+
+std::vector<std::size_t> layer_starts(const std::string& text) {
+  std::vector<std::size_t> cuts;
+  for (std::size_t p = text.find(";LAYER:"); p != std::string::npos; p = text.find(";LAYER:", p + 1))
+    if (p == 0 || text[p - 1] == '\n') cuts.push_back(p);
+  return cuts;
+}
+
+TEST(ToolpathGcodeReader, KeepsModalOrientationAndExtrusionAmounts) {
+  ToolpathGcodeReader r;
+  EXPECT_EQ(r.read(";LAYER:4").layer, 4);
+  ToolpathLine a = r.read("G1 X1 Y0 Z0 I0 J0 K2 E1.5 F600");
+  EXPECT_EQ(a.kind, ToolpathLineKind::move);
+  EXPECT_TRUE(a.has_orientation_word);
+  EXPECT_NEAR(a.orientation.z(), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(a.e_amount_mm, 1.5);  // M82 from the start: absolute
+  ToolpathLine b = r.read("G1 X2 I1 E2");
+  EXPECT_NEAR(b.orientation.x(), 1.0, 1e-12) << "absent components of a written vector are zero";
+  EXPECT_DOUBLE_EQ(b.e_amount_mm, 0.5);
+  EXPECT_EQ(b.e_text, "2");
+  ToolpathLine c = r.read("G1 X3 E2.25");
+  EXPECT_NEAR(c.orientation.x(), 1.0, 1e-12) << "I J K are modal";
+  EXPECT_DOUBLE_EQ(c.e_amount_mm, 0.25);
+  r.read("M83");
+  r.read("G92 E0");
+  EXPECT_DOUBLE_EQ(r.read("G1 X4 E0.25").e_amount_mm, 0.25);
+  EXPECT_DOUBLE_EQ(r.read("G1 X4 Y0").feed_mm_min, 600.0);
+  EXPECT_EQ(r.read("M104 S200 ; heat").kind, ToolpathLineKind::other);
+  EXPECT_EQ(r.read("G1 Xabc").kind, ToolpathLineKind::malformed);
+  EXPECT_EQ(r.read("G1 X1 I0 J0 K0").kind, ToolpathLineKind::malformed);
+  EXPECT_EQ(r.read("G2 X1 Y1 I1 J0").kind, ToolpathLineKind::malformed);
+  EXPECT_NEAR(r.position().x(), 4.0, 1e-12) << "a malformed line does not move the tip";
+  r.read("G91");
+  EXPECT_EQ(r.read("G1 Z5").kind, ToolpathLineKind::relative_move);
+}
+
+TEST(ToolpathGcode, WriterAndReaderRoundTrip) {
+  const SampleModel dome = make_dome({});
+  const PrintJob back = read_toolpath_gcode(dome_dialect());
+  std::size_t toolpaths = 0;
+  for (const Layer& l : dome.job.layers) toolpaths += l.toolpaths.size();
+  ASSERT_EQ(back.waypoint_count(), dome.job.waypoint_count());
+  EXPECT_EQ(back.layers.size(), toolpaths);
+  EXPECT_LT((back.layers.back().toolpaths.back().waypoints.back().position_mm -
+             dome.job.layers.back().toolpaths.back().waypoints.back().position_mm).norm(), 1e-4);
+}
+
+TEST(ToolpathGcodeConverter, OutputDoesNotDependOnTheChunking) {
+  const std::string text = dome_dialect();
+  const MachineProfile profile = test::reference_machine();
+  const PlannerSettings settings = PlannerSettings::from_profile(profile);
+  const std::string whole = ToolpathGcodeConverter(profile, settings).convert(text);
+  const std::vector<std::size_t> cuts = layer_starts(text);
+  ASSERT_GT(cuts.size(), 3u);
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 4; ++trial) {
+    ToolpathGcodeConverter c(profile, settings);
+    std::string joined;
+    std::size_t from = 0;
+    for (std::size_t cut : cuts) {
+      if (cut == 0 || rng() % 3 == 0) continue;  // merge some layers into one chunk
+      joined += c.convert(std::string_view(text).substr(from, cut - from));
+      if (rng() % 2) joined += c.convert("");   // engines send empty flushes
+      from = cut;
+    }
+    joined += c.convert(std::string_view(text).substr(from));
+    EXPECT_EQ(joined, whole) << "trial " << trial;
+  }
+}
+
+TEST(ToolpathGcodeConverter, EverySegmentIsPrintedWhereTheInputPutIt) {
+  const std::string text = dome_dialect();
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  const std::string out = c.convert(text);
+  const PrintJob job = read_toolpath_gcode(text);
+  std::istringstream in(out);
+  ExecutionOptions keep;
+  keep.keep_segments = true;
+  const ExecutionStats e = execute_gcode(in, profile, keep);
+  std::size_t expected = 0;
+  for (const Layer& l : job.layers)
+    for (const Toolpath& p : l.toolpaths) expected += p.waypoints.size() - 1;
+  EXPECT_EQ(c.report().skipped_segments, 0u);
+  ASSERT_EQ(e.extruding_segments, expected);
+  std::size_t k = 0;
+  double worst = 0.0;
+  for (const Layer& l : job.layers)
+    for (const Toolpath& p : l.toolpaths)
+      for (std::size_t i = 1; i < p.waypoints.size(); ++i, ++k)
+        worst = std::max(worst, (e.segments[k].to_mm - p.waypoints[i].position_mm).norm());
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_LE(e.out_of_band_share(), 0.005);
+}
+
+TEST(ToolpathGcodeConverter, VerticalInputGivesValidMachineGcodeAndSaysSo) {
+  std::string text = "M83\n;LAYER:0\nG0 X0 Y0 Z0.2\n";
+  for (int i = 1; i < 30; ++i) text += "G1 X" + std::to_string(i) + " Y" + std::to_string(i % 4) + " E0.04 F1500\n";
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  const std::string out = c.convert(text);
+  EXPECT_NE(out.find("vertical nozzle"), std::string::npos);
+  std::istringstream in(out);
+  const ExecutionStats e = execute_gcode(in, profile);
+  EXPECT_EQ(e.extruding_segments, 29u);
+  EXPECT_NEAR(e.filament_mm, 29 * 0.04, 1e-9) << "E is the host's amount, unchanged";
+}
+
+TEST(ToolpathGcodeConverter, BadLinesBecomeCommentsAndTheRestIsConverted) {
+  const std::string text = "M83\n;LAYER:0\nG0 X0 Y0 Z0.2\nG1 X1 E0.1\nG1 Xnope E0.1\nG1 X2 I0 J0 K0\nG1 X3 E0.1\n";
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  std::string out;
+  ASSERT_NO_THROW(out = c.convert(text));
+  EXPECT_NE(out.find("; maam: layer 0: not used (word X needs a number, got 'nope'): G1 Xnope E0.1"), std::string::npos);
+  EXPECT_NE(out.find("zero-length nozzle vector"), std::string::npos);
+  std::istringstream in(out);
+  EXPECT_NO_THROW(execute_gcode(in, profile)) << out;
+  EXPECT_EQ(c.report().notes.size(), 3u);  // two bad lines and the vertical-nozzle note
+}
+
+TEST(ToolpathGcodeConverter, AbsoluteExtrusionIsKeptAndSkippedSegmentsResetTheCounter) {
+  // Y beyond the reference machine's travel: unreachable, so those segments are skipped.
+  const std::string text = "M82\n;LAYER:0\nG0 X0 Y0 Z0.2\nG1 X1 E1\nG1 X1 Y900 E2\nG1 X2 Y900 E3\nG0 X0 Y0\nG1 X1 E4\n";
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  const std::string out = c.convert(text);
+  EXPECT_GE(c.report().skipped_segments, 2u);
+  EXPECT_NE(out.find("segment not printed"), std::string::npos);
+  EXPECT_NE(out.find("G92 E3"), std::string::npos) << out;
+  EXPECT_NE(out.find(" E4"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace maam
