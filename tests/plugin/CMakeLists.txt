@@ -16,3 +16,4 @@ foreach(case orders passthrough renamed_keys big_body answer_too_big interleaved
             ${PROJECT_SOURCE_DIR}/../shared)
   set_tests_properties(host.${case} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "^SKIP:")
 endforeach()
+set_tests_properties(host.listen PROPERTIES RUN_SERIAL TRUE)
