@@ -1,7 +1,8 @@
 # The slicer-side server and its host emulator: the only code that sees generated protobuf headers.
-add_library(maam_plugin_core STATIC plugin_settings.cpp slice_session.cpp converters.cpp)
+add_library(maam_plugin_core STATIC plugin_settings.cpp slice_session.cpp converters.cpp services.cpp)
 target_include_directories(maam_plugin_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(maam_plugin_core PUBLIC maam::planner maam::proto PRIVATE maam_warnings fmt::fmt)
+target_link_libraries(maam_plugin_core PUBLIC maam::planner maam::proto PRIVATE maam_warnings fmt::fmt
+  nlohmann_json::nlohmann_json)
 
 add_executable(maam-plugin maam_plugin.cpp)
 target_link_libraries(maam-plugin PRIVATE maam_plugin_core maam_warnings CLI11::CLI11 fmt::fmt

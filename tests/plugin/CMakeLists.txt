@@ -5,7 +5,8 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 
 add_executable(maam_plugin_tests plugin_test.cpp ${PROJECT_SOURCE_DIR}/plugin/host/semver_range.cpp)
 target_include_directories(maam_plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugin/host)
-target_link_libraries(maam_plugin_tests PRIVATE maam_plugin_core maam_warnings GTest::gtest GTest::gtest_main fmt::fmt)
+target_link_libraries(maam_plugin_tests PRIVATE maam_plugin_core maam_warnings GTest::gtest GTest::gtest_main fmt::fmt
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(maam_plugin_tests PRIVATE MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(maam_plugin_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
   TEST_PREFIX "plugin.")

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <cmath>
 #include <thread>
 
 #include "converters.hpp"
@@ -140,6 +141,122 @@ TEST(SliceStore, SlicesStayApartAndIdleOnesAreDropped) {
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
   store.get("c");  // sweeps the idle ones
   EXPECT_EQ(store.size(), 1u);
+}
+
+}  // namespace
+}  // namespace maam::plugin
+
+// The services over a real channel, in process.
+#include "cura/plugins/slots/handshake/v0/handshake.grpc.pb.h"
+#include "maam/plugins/slots/multiaxis/v0/multiaxis.grpc.pb.h"
+#include "nlohmann/json.hpp"
+#include "services.hpp"
+
+namespace maam::plugin {
+namespace {
+
+class InProcessServer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
+    services_.register_on(builder);
+    server_ = builder.BuildAndStart();
+    ASSERT_TRUE(server_);
+    ASSERT_GT(port_, 0);
+    channel_ = grpc::CreateChannel(fmt::format("127.0.0.1:{}", port_), grpc::InsecureChannelCredentials());
+  }
+  void TearDown() override { server_->Shutdown(); }
+
+  PluginServices services_{kProfiles, std::chrono::seconds(60)};
+  std::unique_ptr<grpc::Server> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  int port_ = 0;
+};
+
+TEST_F(InProcessServer, HandshakeSubscribesToTheSettingsBroadcastWithASafeRange) {
+  auto stub = cura::plugins::slots::handshake::v0::HandshakeService::NewStub(channel_);
+  grpc::ClientContext ctx;
+  cura::plugins::slots::handshake::v0::CallRequest req;
+  req.set_slot_id(cura::plugins::v0::POSTPROCESS_MODIFY);
+  req.set_version("0.1.0-alpha");
+  cura::plugins::slots::handshake::v0::CallResponse resp;
+  ASSERT_TRUE(stub->Call(&ctx, req, &resp).ok());
+  EXPECT_EQ(host::check_range("0.1.0-alpha", resp.slot_version_range()), host::RangeVerdict::matches);
+  ASSERT_EQ(resp.broadcast_subscriptions_size(), 1);
+  EXPECT_EQ(resp.broadcast_subscriptions(0), cura::plugins::v0::SETTINGS_BROADCAST);
+  EXPECT_EQ(resp.plugin_name(), "maam");
+  EXPECT_FALSE(resp.plugin_version().empty());
+}
+
+TEST_F(InProcessServer, MultiAxisSlotPlansStructuredLayers) {
+  namespace ma = maam::plugins::slots::multiaxis::v0;
+  auto stub = ma::MultiAxisService::NewStub(channel_);
+  grpc::ClientContext ctx;
+  auto stream = stub->Plan(&ctx);
+  ma::PlanRequest machine;
+  machine.mutable_machine()->set_profile_name("reference_platform_bc");
+  ASSERT_TRUE(stream->Write(machine));
+  std::size_t sent = 0;
+  for (int l = 0; l < 3; ++l) {
+    ma::PlanRequest req;
+    ma::Layer* layer = req.mutable_layer();
+    layer->set_name(std::to_string(l));
+    ma::Toolpath* path = layer->add_toolpaths();
+    for (int i = 0; i < 60; ++i, ++sent) {
+      ma::Waypoint* w = path->add_waypoints();
+      const double a = 0.1 * i;
+      w->set_x_mm(10.0 * std::cos(a));
+      w->set_y_mm(10.0 * std::sin(a));
+      w->set_z_mm(0.3 * (l + 1));
+      w->set_nx(0.3 * std::cos(a));  // tilted outwards: B and C both move
+      w->set_ny(0.3 * std::sin(a));
+      w->set_nz(1.0);
+      w->set_thickness_mm(0.3);
+    }
+    ASSERT_TRUE(stream->Write(req));
+  }
+  ma::PlanRequest bad;
+  ma::Waypoint* w = bad.mutable_layer()->add_toolpaths()->add_waypoints();
+  w->set_x_mm(1.0);  // zero normal: skipped and counted, never fatal
+  ++sent;
+  ASSERT_TRUE(stream->Write(bad));
+  stream->WritesDone();
+  ma::PlanResponse resp;
+  std::string gcode, report;
+  while (stream->Read(&resp)) {
+    if (resp.has_gcode_chunk()) {
+      EXPECT_LE(resp.gcode_chunk().size(), std::size_t(1) << 20);
+      gcode += resp.gcode_chunk();
+    } else {
+      report = resp.report_json();
+    }
+  }
+  ASSERT_TRUE(stream->Finish().ok());
+  EXPECT_NE(gcode.find(";LAYER:2"), std::string::npos);
+  EXPECT_NE(gcode.find(" B"), std::string::npos);
+  const auto r = nlohmann::json::parse(report);
+  EXPECT_EQ(r["waypoints"]["read"], sent);
+  EXPECT_EQ(r["waypoints"]["printed"], sent - 1);
+  EXPECT_EQ(r["waypoints"]["not_printed"], 1);
+  EXPECT_LE(r["executed"]["out_of_band_share"].get<double>(), 0.005);
+}
+
+TEST_F(InProcessServer, MultiAxisSlotRefusesAStreamWithoutAMachineClearly) {
+  namespace ma = maam::plugins::slots::multiaxis::v0;
+  auto stub = ma::MultiAxisService::NewStub(channel_);
+  grpc::ClientContext ctx;
+  auto stream = stub->Plan(&ctx);
+  ma::PlanRequest layer;
+  layer.mutable_layer()->set_name("0");
+  stream->Write(layer);
+  stream->WritesDone();
+  ma::PlanResponse resp;
+  while (stream->Read(&resp)) {
+  }
+  const grpc::Status st = stream->Finish();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("must name the machine"), std::string::npos);
 }
 
 }  // namespace
