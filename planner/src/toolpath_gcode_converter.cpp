@@ -322,6 +322,12 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
   if (!job.layers.empty()) {
     const PlanResult plan_result = plan(job, profile_, settings_);
     report_.breaks += plan_result.summary.breaks.size();
+    // The unit's layer: its first line when that is the marker, else the one before it.
+    const long unit_layer = unit_.front().line.kind == ToolpathLineKind::layer ? unit_.front().line.layer : layer_;
+    for (const BreakRecord& b : plan_result.summary.breaks)
+      report_.break_list.push_back({std::size_t(std::max(0L, unit_layer)),
+                                    b.waypoint_id < waypoint_line.size() ? waypoint_line[b.waypoint_id] : 0,
+                                    b.tip_speed_mm_s});
     report_.singular_waypoints += plan_result.summary.singular_waypoints;
     for (const SkippedWaypoint& s : plan_result.summary.not_printed)
       if (s.id < unreachable.size()) unreachable[s.id] = s.reason;
@@ -485,6 +491,7 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
   result.waypoints_read = run.report.waypoints;
   result.summary.toolpaths = run.report.toolpaths;
   result.summary.waypoints_planned = run.report.waypoints;
+  result.summary.breaks = run.report.break_list;
   std::istringstream again(result.gcode);
   try {
     result.executed = execute_gcode(again, profile);

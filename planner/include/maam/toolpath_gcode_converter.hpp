@@ -34,6 +34,7 @@ struct ConverterReport {
   std::size_t printed_segments = 0;
   std::size_t skipped_segments = 0;       //!< extruding moves not printed (unreachable waypoint)
   std::size_t breaks = 0;
+  std::vector<BreakRecord> break_list;    //!< layer: the ';LAYER:' number (0 before the first); id: input line
   std::size_t travels = 0;
   std::size_t singular_waypoints = 0;
   std::vector<ConverterNote> notes;       //!< every place the output changed course, with why
