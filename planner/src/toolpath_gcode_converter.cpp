@@ -409,8 +409,13 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
         append_compact(out, f, kFeedDecimals);
         out += '\n';
         last_f_ = profile_.dialect == Dialect::inverse_time ? std::nullopt : std::optional<std::int64_t>(f);
+      } else if (!l.has_e) {
+        // Feed-only or no-op lines pass through: an answer is never emptier than its chunk
+        // needs to be, and the firmware's modal F is tracked again from here.
+        raw();
+        last_f_.reset();
       }
-      continue;  // feed-only lines: every move below carries the F it needs
+      continue;
     }
     preamble(out);
     if (!l.extruding()) {
