@@ -15,7 +15,7 @@ packages=(
   libeigen3-dev libembree-dev libfcl-dev libccd-dev libqhull-dev libtinyobjloader-dev
   nlohmann-json3-dev libvalijson-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler python3
 )
 
 missing=()
