@@ -16,6 +16,7 @@ packages=(
   nlohmann-json3-dev libvalijson-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librsvg2-bin
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler python3
 )
 
 missing=()

@@ -1,0 +1,55 @@
+// maam-plugin: the gRPC server CuraEngine talks to. Binds first, loads profiles only when a
+// slice needs one, answers every recoverable problem with valid G-code and a comment.
+#include <grpcpp/grpcpp.h>
+
+#include <CLI/CLI.hpp>
+#include <climits>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "maam/version.hpp"
+#include "services.hpp"
+
+namespace {
+
+std::filesystem::path default_profiles_dir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  for (const auto& d : {exe.parent_path() / "machine_profiles", exe.parent_path().parent_path() / "machine_profiles"})
+    if (std::filesystem::is_directory(d)) return d;
+  return {};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"maam-plugin: the CuraEngine plugin server (postprocess slot 101) and maam's multiaxis slot."};
+  std::string address = "127.0.0.1";
+  int port = 0;
+  int idle_s = 900;
+  std::filesystem::path profiles;
+  app.add_option("--address", address, "address to listen on")->capture_default_str();
+  app.add_option("--port", port, "port to listen on")->required()->check(CLI::Range(1, 65535));
+  app.add_option("--idle-timeout", idle_s, "seconds after which an idle slice's state is dropped")->capture_default_str();
+  app.add_option("--profiles", profiles, "folder of machine profiles (default: machine_profiles beside the binary)");
+  CLI11_PARSE(app, argc, argv);
+  if (profiles.empty()) profiles = default_profiles_dir();
+
+  maam::plugin::PluginServices services(profiles, std::chrono::seconds(idle_s));
+
+  grpc::ServerBuilder builder;
+  int bound = 0;
+  builder.AddListeningPort(fmt::format("{}:{}", address, port), grpc::InsecureServerCredentials(), &bound);
+  builder.SetMaxReceiveMessageSize(INT_MAX);  // hosts may send a whole body; the engine sends any size
+  services.register_on(builder);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || bound == 0) {
+    std::fprintf(stderr, "maam-plugin: error: cannot listen on %s:%d (in use, or not a local address?)\n", address.c_str(), port);
+    return 1;
+  }
+  std::fprintf(stderr, "maam-plugin %s: listening on %s:%d\n", maam::version(), address.c_str(), bound);
+  server->Wait();
+  return 0;
+}
