@@ -4,6 +4,10 @@ set(MAAM_PROTO_FILES
   cura/plugins/slots/handshake/v0/handshake.proto
   cura/plugins/slots/broadcast/v0/broadcast.proto
   cura/plugins/slots/postprocess/v0/modify.proto
+  cura/plugins/v0/point3d.proto
+  cura/plugins/v0/polygons.proto
+  cura/plugins/v0/gcodepath.proto
+  cura/plugins/slots/gcode_paths/v0/modify.proto
   maam/plugins/slots/multiaxis/v0/multiaxis.proto)
 set(MAAM_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${MAAM_PROTO_OUT})

@@ -261,3 +261,34 @@ TEST_F(InProcessServer, MultiAxisSlotRefusesAStreamWithoutAMachineClearly) {
 
 }  // namespace
 }  // namespace maam::plugin
+
+#include "cura/plugins/slots/gcode_paths/v0/modify.pb.h"
+
+namespace maam::plugin {
+namespace {
+
+// The reference gcode_paths definition models geometry only: the engine's other GCodePath fields
+// must survive a read and write through it unchanged.
+TEST(GcodePathsContract, KeepsFieldsItDoesNotModel) {
+  cura::plugins::slots::gcode_paths::v0::modify::CallRequest request;
+  request.set_layer_nr(7);
+  auto* point = request.add_gcode_paths()->mutable_path()->add_path();
+  point->set_x(1500);
+  point->set_z(-200);
+  std::string wire = request.SerializeAsString();
+  // Append field 3 of the path message (the engine's flow, a double) by hand: tag 3, wire type 1.
+  cura::plugins::v0::GCodePath with_flow;
+  with_flow.ParseFromString(request.gcode_paths(0).SerializeAsString() + std::string("\x19\0\0\0\0\0\0\xf0\x3f", 9));
+  ASSERT_FALSE(with_flow.GetReflection()->GetUnknownFields(with_flow).empty());
+  cura::plugins::v0::GCodePath round_trip;
+  ASSERT_TRUE(round_trip.ParseFromString(with_flow.SerializeAsString()));
+  EXPECT_EQ(round_trip.SerializeAsString(), with_flow.SerializeAsString());
+  EXPECT_EQ(round_trip.path().path(0).x(), 1500);
+  EXPECT_EQ(round_trip.path().path(0).z(), -200);
+  cura::plugins::slots::gcode_paths::v0::modify::CallRequest parsed;
+  ASSERT_TRUE(parsed.ParseFromString(wire));
+  EXPECT_EQ(parsed.layer_nr(), 7);
+}
+
+}  // namespace
+}  // namespace maam::plugin
