@@ -5,7 +5,7 @@ target_include_directories(maam_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(maam_planner
   PUBLIC Eigen3::Eigen
   PRIVATE maam_warnings embree nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double fmt::fmt
-          Threads::Threads)
+          Threads::Threads fcl Qhull::qhull_r)
 target_compile_definitions(maam_planner PRIVATE
   MAAM_VERSION="${PROJECT_VERSION}" MAAM_DATA_DIR="${MAAM_DATA_DIR}")
 

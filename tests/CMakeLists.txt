@@ -29,10 +29,10 @@ add_test(NAME cli.missing_input_folder
   COMMAND maam-plan --input ${PROJECT_BINARY_DIR}/no_such_model/waypoint --output ${PROJECT_BINARY_DIR}/x.gcode --no-collision
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.missing_input_folder PROPERTIES PASS_REGULAR_EXPRESSION "error: .*no_such_model")
-add_test(NAME cli.collision_without_stage
-  COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --output ${PROJECT_BINARY_DIR}/x.gcode
+add_test(NAME cli.collision_on_by_default
+  COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --output ${PROJECT_BINARY_DIR}/cli_collision.gcode
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli.collision_without_stage PROPERTIES PASS_REGULAR_EXPRESSION "error: --no-collision")
+set_tests_properties(cli.collision_on_by_default PROPERTIES PASS_REGULAR_EXPRESSION "16240 waypoints read, 16240 printed")
 add_test(NAME cli.unknown_machine
   COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --machine no_such_machine --output ${PROJECT_BINARY_DIR}/x.gcode --no-collision
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

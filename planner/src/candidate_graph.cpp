@@ -1,6 +1,8 @@
 #include "maam/candidate_graph.hpp"
 
+#include <algorithm>
 #include <limits>
+#include <utility>
 
 namespace maam {
 
@@ -31,21 +33,37 @@ std::vector<int> shortest_path(std::span<const CandidateColumn> columns,
     cost[j] = rotary_distance(start_rotary_rad, columns[0][j].rotary_rad, continuous);
 
   std::vector<double> next;
+  std::vector<std::pair<double, int>> order;
   for (std::size_t i = 1; i < columns.size(); ++i) {
     const CandidateColumn& from = columns[i - 1];
     const CandidateColumn& to = columns[i];
     next.assign(to.size(), kInf);
     int* back_i = back.data() + offset[i];
     for (std::size_t b = 0; b < to.size(); ++b) {
-      for (std::size_t a = 0; a < from.size(); ++a) {
-        if (cost[a] == kInf) continue;
-        if (edge_ok && !edge_ok(i - 1, from[a], to[b])) continue;
-        const double c = cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous);
-        if (c < next[b]) {  // strict: the lower predecessor index wins ties
-          next[b] = c;
-          back_i[b] = int(a);
+      if (!edge_ok) {
+        for (std::size_t a = 0; a < from.size(); ++a) {
+          if (cost[a] == kInf) continue;
+          const double c = cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous);
+          if (c < next[b]) {  // strict: the lower predecessor index wins ties
+            next[b] = c;
+            back_i[b] = int(a);
+          }
         }
+        continue;
       }
+      // With a filter, edges are tried cheapest first (ties: lower index) and the first that
+      // passes wins: the same result as filtering every edge, with far fewer (costly) checks.
+      order.clear();
+      for (std::size_t a = 0; a < from.size(); ++a)
+        if (cost[a] != kInf)
+          order.push_back({cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous), int(a)});
+      std::sort(order.begin(), order.end());
+      for (const auto& [c, a] : order)
+        if (edge_ok(i - 1, from[std::size_t(a)], to[b])) {
+          next[b] = c;
+          back_i[b] = a;
+          break;
+        }
     }
     cost.swap(next);
   }

@@ -3,12 +3,15 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
 
+#include "maam/collision_fast.hpp"
+#include "maam/collision_model.hpp"
 #include "maam/error.hpp"
 #include "maam/gcode_writer.hpp"
 #include "maam/layer_thickness.hpp"
@@ -103,10 +106,6 @@ json execution_json(const ExecutionStats& e, const MachineProfile& profile) {
 
 PipelineResult run_pipeline(const PipelineOptions& options) {
   const auto t_start = Clock::now();
-  if (options.collision)
-    throw InputError("--no-collision",
-                     "collision checking is not available in this version; pass --no-collision to plan "
-                     "without it (the report then says collision checking was off)");
 
   auto t = Clock::now();
   const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
@@ -157,12 +156,27 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
       fmt::format("singular angle: {:.3f} deg, target tip speed: {:.3f} mm/s, band: [{:.3f}, {:.3f}] mm/s",
                   rad_to_deg(settings.singular_angle_rad), settings.target_speed_mm_s,
                   profile.tip_speed_min_mm_s, profile.tip_speed_max_mm_s),
-      "collision checking: off",
+      options.collision ? "collision checking: on (Embree distance and ray queries, FCL exact)" : "collision checking: off",
   };
   if (!options.command_line.empty()) header.push_back("command: " + options.command_line);
 
   PlannerSettings main_settings = settings;
   main_settings.strategy = options.baseline_output ? Strategy::baseline : Strategy::singularity_aware;
+  main_settings.variants.skip_unavoidable = options.skip_unavoidable_collisions;
+
+  // The collision stage serves the planned strategy; the comparison strategy stays as the paper
+  // describes it, without collision checking.
+  t = Clock::now();
+  std::unique_ptr<CollisionModel> collision_model;
+  std::unique_ptr<FastCollisionChecker> checker;
+  if (options.collision && !options.baseline_output) {
+    const CollisionMeshes meshes = load_collision_meshes(profile);
+    collision_model = std::make_unique<CollisionModel>(profile, meshes.head, meshes.platform, job);
+    checker = std::make_unique<FastCollisionChecker>(*collision_model);
+    main_settings.validity = checker.get();
+    main_settings.motion = checker.get();
+  }
+  const double collision_setup_s = seconds_since(t);
   PlannerSettings other_settings = settings;
   other_settings.strategy = options.baseline_output ? Strategy::singularity_aware : Strategy::baseline;
 
@@ -220,7 +234,48 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                         {"target_speed_mm_s", settings.target_speed_mm_s},
                         {"smoothing", {{"weight", settings.smoothing.weight}, {"iterations", settings.smoothing.iterations}}},
                         {"baseline_break_angle_deg", std::round(rad_to_deg(settings.baseline_break_angle_rad) * 1e9) / 1e9}};
-  report["collision"] = {{"enabled", false}, {"note", "collision checking was off (--no-collision)"}};
+  if (checker) {
+    const CollisionStats& c = checker->stats();
+    const CollisionSummary& cs = summary.collision;
+    json unavoidable = json::array();
+    for (const CollisionRecord& u : cs.unavoidable)
+      unavoidable.push_back({{"layer", job.layers[u.layer].name}, {"waypoint_id", u.waypoint_id},
+                             {"penetration_mm", u.penetration_mm}, {"skipped", u.skipped}});
+    const std::size_t poses = c.pose_checks;
+    const std::size_t early = c.decided_free_early + c.decided_colliding_early;
+    report["collision"] = {
+        {"enabled", true},
+        {"method", "Embree distance query (freedom) and rays (collision) first, FCL exact on the local window"},
+        {"head", {{"hull_vertices", collision_model->head().hull.vertices.size()},
+                  {"tip_clearance_mm", profile.tip_clearance_mm},
+                  {"bounding_radius_mm", collision_model->head().bounding_radius_mm}}},
+        {"beads", collision_model->beads().size()},
+        {"platform_triangles", collision_model->platform().size()},
+        {"sweep_inflation_mm", collision_model->settings().sweep_inflation_mm},
+        {"pose_checks", poses},
+        {"edge_checks", c.edge_checks},
+        {"edges_free_early", c.edges_free_early},
+        {"rays_cast", c.rays_cast},
+        {"point_queries", c.point_queries},
+        {"poses_free_early", c.decided_free_early},
+        {"poses_colliding_early", c.decided_colliding_early},
+        {"poses_decided_early_share", poses ? double(early) / double(poses) : 1.0},
+        {"poses_passed_to_fcl", c.passed_exact},
+        {"poses_confirmed_colliding_by_fcl", c.confirmed_colliding},
+        {"waypoints_needing_variants", cs.waypoints_colliding},
+        {"waypoints_freed_by_variants", cs.waypoints_freed},
+        {"variants_drawn", cs.variants_drawn},
+        {"unavoidable", cs.unavoidable.size()},
+        {"unavoidable_list", unavoidable},
+        {"edge_fallbacks", cs.edge_fallbacks},
+        {"breaks_for_collision", cs.breaks_for_collision},
+        {"colliding_edges_printed", cs.colliding_edges_printed},
+        {"note", "the comparison strategy is planned without collision checking"}};
+  } else if (options.collision) {
+    report["collision"] = {{"enabled", false}, {"note", "the written baseline strategy is planned without collision checking"}};
+  } else {
+    report["collision"] = {{"enabled", false}, {"note", "collision checking was off (--no-collision)"}};
+  }
   report["waypoints"] = {{"read", job.waypoints_read},
                          {"kept", kept},
                          {"printed", summary.waypoints_planned},
@@ -261,6 +316,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   report["timings_s"] = {{"profile", profile_s},
                          {"read", read_s},
                          {"thickness", thickness_s},
+                         {"collision_setup", collision_setup_s},
                          {"plan", main_out.plan_s},
                          {"write", main_out.write_s},
                          {"verify", main_out.verify_s},

@@ -1,6 +1,8 @@
 #include "maam/planner.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <optional>
 
 #include "maam/candidate_graph.hpp"
@@ -98,6 +100,7 @@ class Planner {
       : job_(job), model_(profile), settings_(settings) {}
 
   PlanResult run() {
+    result_.summary.collision.enabled = settings_.validity != nullptr;
     result_.trajectory.layer_names.reserve(job_.layers.size());
     for (const Layer& layer : job_.layers) result_.trajectory.layer_names.push_back(layer.name);
     for (std::size_t l = 0; l < job_.layers.size(); ++l) {
@@ -137,28 +140,38 @@ class Planner {
     } else {
       const auto runs = process_singular_runs(orientation, model_.chain(), settings_.singular_angle_rad,
                                               machine_rotary_[std::size_t(sa)]);
-      for (const SingularRun& run : runs)
+      std::vector<bool> processed(n, false);
+      for (const SingularRun& run : runs) {
         result_.summary.singular_runs.push_back(
             {l, path.waypoints[run.first].id, path.waypoints[run.last].id, run.kind});
-      choose_shortest_path(path, orientation, tool, chosen);
+        for (std::size_t k = run.first; k <= run.last; ++k) processed[k] = true;
+      }
+      choose_shortest_path(l, path, orientation, processed, tool, chosen);
     }
     emit(l, t, path, tool, chosen);
   }
 
   //! Shortest path over the IK candidates, per stretch of reachable waypoints.
-  void choose_shortest_path(const Toolpath& path, const std::vector<Vec3>& orientation, int tool, Choices& chosen) {
+  void choose_shortest_path(std::size_t l, const Toolpath& path, const std::vector<Vec3>& orientation,
+                            const std::vector<bool>& processed, int tool, Choices& chosen) {
     const std::size_t n = path.waypoints.size();
     const int sa = model_.chain().singular_axis();
     if (columns_.size() < n) columns_.resize(n);  // reused across toolpaths: no allocation per waypoint
+    if (directions_.size() < n) directions_.resize(n);
+    skipped_.assign(n, false);
+    force_break_.assign(n, false);
     for (std::size_t i = 0; i < n; ++i) {
       CandidateColumn& column = columns_[i];
       column.clear();
+      directions_[i].assign(1, orientation[i]);
       model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)], 0,
                         column);
-      if (settings_.validity) {
+      if (settings_.validity && !column.empty()) {
+        CandidateColumn own = column;
         std::erase_if(column, [&](const CandidateNode& node) {
           return !settings_.validity->is_valid(pose(path.waypoints[i], node, tool));
         });
+        if (column.empty()) resolve_collision(l, path.waypoints[i], processed[i], tool, own, i);
       }
       result_.summary.nodes += column.size();
     }
@@ -172,23 +185,115 @@ class Planner {
     std::array<double, 2> start = machine_rotary_;
     for (std::size_t i = 0; i < n;) {
       if (columns_[i].empty()) {
-        not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
+        if (!skipped_[i])
+          not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
         ++i;
         continue;
       }
       std::size_t end = i;
       while (end < n && !columns_[end].empty()) ++end;
       const std::span<const CandidateColumn> stretch(columns_.data() + i, end - i);
-      const std::vector<int> picks = shortest_path(stretch, start, model_.continuous(), edge_ok);
-      if (picks.empty()) {
-        for (std::size_t k = i; k < end; ++k)
-          not_printed(path.waypoints[k], "no collision-free connection between candidate configurations");
-      } else {
-        for (std::size_t k = i; k < end; ++k) chosen[k] = Choice{stretch[k - i][std::size_t(picks[k - i])], orientation[k]};
-        start = chosen[end - 1]->node.rotary_rad;
+      std::vector<int> picks = shortest_path(stretch, start, model_.continuous(), edge_ok);
+      if (picks.empty() && edge_ok) {
+        // No chain of free edges: keep every waypoint, take the shortest path, and break the
+        // toolpath at each colliding edge (the head reorients off the part during the travel).
+        ++result_.summary.collision.edge_fallbacks;
+        picks = shortest_path(stretch, start, model_.continuous());
+        for (std::size_t k = 1; k < picks.size(); ++k)
+          if (!edge_ok(i + k - 1, stretch[k - 1][std::size_t(picks[k - 1])], stretch[k][std::size_t(picks[k])])) {
+            force_break_[i + k] = true;
+            ++result_.summary.collision.breaks_for_collision;
+          }
       }
+      for (std::size_t k = i; k < end; ++k) {
+        const CandidateNode& node = stretch[k - i][std::size_t(picks[k - i])];
+        chosen[k] = Choice{node, directions_[k][std::size_t(node.variant)]};
+      }
+      start = chosen[end - 1]->node.rotary_rad;
       i = end;
     }
+  }
+
+  //! The waypoint's own orientation collides: draw variants on a spherical cap around it, widen
+  //! the cap while none is free, and fall back to the least-penetrating pose (or skip) when none is.
+  void resolve_collision(std::size_t l, const Waypoint& w, bool processed, int tool, const CandidateColumn& own,
+                         std::size_t i) {
+    const auto& vs = settings_.variants;
+    CollisionSummary& summary = result_.summary.collision;
+    ++summary.waypoints_colliding;
+    CandidateColumn& column = columns_[i];
+    std::vector<Vec3>& dirs = directions_[i];
+    const Vec3 n = dirs[0];
+    const int sa = model_.chain().singular_axis();
+    // Least-penetrating candidate so far, the waypoint's own poses included.
+    double best_depth = std::numeric_limits<double>::infinity();
+    std::optional<CandidateNode> best;
+    auto consider = [&](const CandidateNode& node) {
+      const double depth = settings_.validity->penetration_mm(pose(w, node, tool));
+      if (depth < best_depth) best_depth = depth, best = node;
+    };
+    for (const CandidateNode& node : own) consider(node);
+    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
+    const Vec3 e2 = n.cross(e1);
+    CandidateColumn drawn;
+    // The free variants of the waypoint before come first: neighbours that share an orientation
+    // keep the edges between them short, and short sweeps stay free where random draws jump.
+    if (i > 0) {
+      for (const CandidateNode& prev : columns_[i - 1]) {
+        if (prev.variant == 0) continue;
+        const Vec3 v = directions_[i - 1][std::size_t(prev.variant)];
+        if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
+          continue;
+        const int variant = int(dirs.size());
+        dirs.push_back(v);
+        drawn.clear();
+        model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, drawn);
+        for (const CandidateNode& node : drawn)
+          if (settings_.validity->is_valid(pose(w, node, tool))) column.push_back(node);
+      }
+    }
+    double beta = processed ? vs.singular_cap_rad : vs.cap_rad;
+    for (int round = 0; round < vs.max_rounds && column.empty(); ++round, beta *= vs.widen) {
+      ++summary.variant_rounds;
+      const double cos_beta = std::cos(std::min(beta, kPi));
+      for (int k = 0; k < vs.count; ++k) {
+        const std::uint64_t h = mix(vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(round) * 131u + std::uint64_t(k)));
+        const double u1 = double(h >> 11) * 0x1.0p-53;
+        const double u2 = double(mix(h) >> 11) * 0x1.0p-53;
+        const double cos_t = 1.0 - u1 * (1.0 - cos_beta);  // uniform in area on the cap
+        const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+        const double phi = 2.0 * kPi * u2;
+        const Vec3 v = (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
+        if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
+        ++summary.variants_drawn;
+        const int variant = int(dirs.size());
+        dirs.push_back(v);
+        drawn.clear();
+        model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, drawn);
+        for (const CandidateNode& node : drawn) {
+          if (settings_.validity->is_valid(pose(w, node, tool))) column.push_back(node);
+          else consider(node);
+        }
+      }
+    }
+    if (!column.empty()) {
+      ++summary.waypoints_freed;
+      return;
+    }
+    summary.unavoidable.push_back({l, w.id, best ? best_depth : 0.0, vs.skip_unavoidable || !best});
+    if (vs.skip_unavoidable || !best) {
+      skipped_[i] = true;
+      not_printed(w, "collision unavoidable: no free orientation variant (skipped as the settings ask)");
+      return;
+    }
+    column.push_back(*best);
+  }
+
+  static std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser: platform-independent draws
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
   }
 
   CandidatePose pose(const Waypoint& w, const CandidateNode& node, int tool) const {
@@ -283,9 +388,20 @@ class Planner {
       } else {
         needs_break = speed < v_break;
       }
-      if (needs_break) {
+      const bool forced = i < force_break_.size() && force_break_[i];
+      if (needs_break || forced) {
         result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
-        const std::array<double, 2> r_resume = resume_rotary(prev, q, length, tool);
+        // A break for a collision resumes in the arrival's rotary pose: the segment is printed
+        // without turning, and that resume pose is checked too.
+        const std::array<double, 2> r_resume = forced ? q.rotary_rad : resume_rotary(prev, q, length, tool);
+        if (forced && settings_.validity) {
+          AxisConfig r;
+          r.rotary_rad = r_resume;
+          r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
+          if (!settings_.validity->is_valid({&prev.waypoint, r, tool}) ||
+              (settings_.motion && !settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool})))
+            ++result_.summary.collision.colliding_edges_printed;
+        }
         AxisConfig resume;
         resume.rotary_rad = r_resume;
         resume.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
@@ -327,6 +443,9 @@ class Planner {
   PlanResult result_;
   std::array<double, 2> machine_rotary_{0.0, 0.0};
   std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
+  std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
+  std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision
+  std::vector<bool> force_break_;         //!< the edge into this waypoint collides: break before it
 };
 
 }  // namespace

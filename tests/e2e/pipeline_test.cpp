@@ -71,15 +71,18 @@ TEST_F(DomePipeline, OutputIsByteIdenticalAcrossRunsAndThreadCounts) {
   EXPECT_EQ(b, c);
 }
 
-TEST_F(DomePipeline, CollisionRequestedWithoutTheStageIsRefusedClearly) {
+TEST_F(DomePipeline, CollisionCheckingIsOnByDefaultAndReported) {
   PipelineOptions o = options();
-  o.collision = true;
-  try {
-    run_pipeline(o);
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--no-collision"), std::string::npos);
-  }
+  o.collision = PipelineOptions{}.collision;
+  ASSERT_TRUE(o.collision);
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  EXPECT_EQ(report["collision"]["enabled"], true);
+  EXPECT_GT(report["collision"]["pose_checks"].get<std::size_t>(), report["waypoints"]["read"].get<std::size_t>());
+  EXPECT_EQ(report["waypoints"]["printed"], report["waypoints"]["read"]);
+  EXPECT_NE(r.gcode.find("collision checking: on"), std::string::npos);
+  const PipelineResult off = run_pipeline(options());
+  EXPECT_NE(off.gcode.find("collision checking: off"), std::string::npos);
 }
 
 }  // namespace

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
+#include "collision_support.hpp"
 #include "e2e_support.hpp"
 #include "maam/pipeline.hpp"
 
@@ -40,6 +42,37 @@ TEST_P(ReferenceModel, PlansInsideTheBandWithoutLosingWaypoints) {
   EXPECT_LE(double(r.summary.breaks.size()), 1e-3 * double(r.waypoints_read));
   const test::SegmentCheck check = test::check_segments(o, r.gcode);
   EXPECT_EQ(check.missing, 0u) << "first missing segment ends at waypoint id " << check.first_missing_id;
+}
+
+// With collision checking on, a run takes tens of seconds to minutes per model on two cores, so
+// these run on request: MAAM_REFERENCE_COLLISION=1 (the re-check takes every
+// MAAM_RECHECK_STRIDE-th move, default 50).
+TEST_P(ReferenceModel, WithCollisionOnStaysInTheBandAndCollisionFree) {
+  const ModelCase& m = GetParam();
+  const std::filesystem::path dir = test::reference_model(m.name);
+  if (dir.empty()) GTEST_SKIP() << "reference data not found (../shared/datasets/maam-reference); skipping " << m.name;
+  if (!std::getenv("MAAM_REFERENCE_COLLISION"))
+    GTEST_SKIP() << "collision-on reference runs are long; set MAAM_REFERENCE_COLLISION=1 to run " << m.name;
+  std::size_t stride = 50;
+  if (const char* env = std::getenv("MAAM_RECHECK_STRIDE")) stride = std::max<std::size_t>(1, std::strtoull(env, nullptr, 10));
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  o.collision = true;
+  o.compare_baseline = false;
+  o.up_axis = m.up;
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  const auto& c = report["collision"];
+  std::printf("%s: out of band %.3f%%, %zu needed variants, %zu unavoidable, early share %.4f\n", m.name,
+              100.0 * r.executed.out_of_band_share(), c["waypoints_needing_variants"].get<std::size_t>(),
+              c["unavoidable"].get<std::size_t>(), c["poses_decided_early_share"].get<double>());
+  EXPECT_EQ(report["waypoints"]["not_printed"], 0) << report["waypoints"]["not_printed_list"].dump();
+  EXPECT_LE(r.executed.out_of_band_share(), 0.005);
+  const test::CollisionRecheck check = test::recheck_collisions(o, r.gcode, stride);
+  EXPECT_EQ(check.unmatched, 0u);
+  EXPECT_EQ(check.colliding_poses, 0u) << "first at G-code line " << check.first_colliding_line;
+  EXPECT_EQ(check.colliding_edges, 0u) << "first at G-code line " << check.first_colliding_line;
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, ReferenceModel,

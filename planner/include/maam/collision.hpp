@@ -21,6 +21,9 @@ class ValidityChecker {
  public:
   virtual ~ValidityChecker() = default;
   virtual bool is_valid(const CandidatePose& pose) const = 0;
+  //! How deep the head goes into the obstacles in this pose [mm]; 0 when free. Ranks the
+  //! variants of a waypoint that has no free one.
+  virtual double penetration_mm(const CandidatePose& pose) const = 0;
 };
 
 //! Decides whether the head's sweep between two poses is free.

@@ -18,6 +18,9 @@ struct PipelineOptions {
   std::string machine = "reference_platform_bc";  //!< profile name or path
   UpAxis up_axis = UpAxis::z;
   bool collision = true;                  //!< collision checking requested
+  //! A waypoint whose every orientation variant collides is left out (and reported) instead of
+  //! printed with the least-penetrating variant.
+  bool skip_unavoidable_collisions = false;
   bool baseline_output = false;           //!< write the comparison strategy instead of the plan
   bool compare_baseline = true;           //!< also plan the comparison strategy for the report
   std::optional<double> singular_angle_deg;  //!< overrides the profile

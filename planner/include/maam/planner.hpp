@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,18 @@ struct PlannerSettings {
   double baseline_break_angle_rad = deg_to_rad(15.0);
   const ValidityChecker* validity = nullptr;  //!< null: collision checking off
   const MotionValidator* motion = nullptr;
+  //! Orientation variants for a waypoint whose own orientation collides (ALGORITHM.md step 3).
+  struct Variants {
+    int count = 8;                          //!< k samples per round
+    double cap_rad = deg_to_rad(45.0);      //!< beta around an ordinary orientation
+    double singular_cap_rad = deg_to_rad(10.0);  //!< beta around a singularity-processed one
+    double widen = 1.1;                     //!< beta grows by this while no variant is free
+    int max_rounds = 12;
+    std::uint64_t seed = 1;
+    //! No free variant: false prints the least-penetrating one, true leaves the waypoint out;
+    //! either way it is reported.
+    bool skip_unavoidable = false;
+  } variants;
 
   //! Profile values for the angle and speed.
   static PlannerSettings from_profile(const MachineProfile& profile);
@@ -49,6 +62,29 @@ struct BreakRecord {
   double tip_speed_mm_s = 0.0;            //!< the tip speed the segment would have had
 };
 
+//! A waypoint no variant could free: printed with the least-penetrating one, or skipped.
+struct CollisionRecord {
+  std::size_t layer = 0;
+  std::size_t waypoint_id = 0;
+  double penetration_mm = 0.0;
+  bool skipped = false;
+};
+
+struct CollisionSummary {
+  bool enabled = false;
+  std::size_t waypoints_colliding = 0;    //!< whose own orientation collided: needed variants
+  std::size_t waypoints_freed = 0;        //!< of those, printed with a free variant
+  std::size_t variants_drawn = 0;
+  std::size_t variant_rounds = 0;         //!< rounds of drawing, widening included
+  std::vector<CollisionRecord> unavoidable;
+  //! Stretches where no collision-free chain of edges existed: planned without the edge check,
+  //! with a break at each colliding edge of the chosen path.
+  std::size_t edge_fallbacks = 0;
+  std::size_t breaks_for_collision = 0;
+  //! Breaks whose resume pose or resumed segment still collides (printed and reported).
+  std::size_t colliding_edges_printed = 0;
+};
+
 struct PlanSummary {
   std::size_t toolpaths = 0;
   std::size_t waypoints_planned = 0;      //!< waypoints in the trajectory (resumed ones counted once)
@@ -57,6 +93,7 @@ struct PlanSummary {
   std::vector<BreakRecord> breaks;
   std::vector<SkippedWaypoint> not_printed;  //!< unreachable waypoints, with reasons
   std::size_t nodes = 0;                  //!< candidate configurations in the graphs
+  CollisionSummary collision;
 };
 
 struct PlanResult {

@@ -1,0 +1,106 @@
+// What the collision checkers share: the head shapes, the obstacles in the part frame with their
+// print order, where the head is for a machine pose, and how an edge is cut into sub-steps with a
+// proven bound on the motion between them.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "maam/collision.hpp"
+#include "maam/collision_geometry.hpp"
+#include "maam/machine_profile.hpp"
+#include "maam/mesh.hpp"
+#include "maam/waypoint.hpp"
+
+namespace maam {
+
+//! A printed bead between two consecutive waypoints: a capsule around the line through the bead
+//! centres (p - n T / 2), radius half the larger of width and thickness.
+struct Bead {
+  Vec3 a_mm = Vec3::Zero();
+  Vec3 b_mm = Vec3::Zero();
+  double radius_mm = 0.0;
+  std::size_t order = 0;                  //!< id of the waypoint the bead ends at
+  std::uint32_t layer = 0;
+};
+
+struct CollisionSettings {
+  //! Edge sub-steps are spaced so no head point moves more than twice this between two; each is
+  //! checked with the head inflated by it [mm].
+  double sweep_inflation_mm = 0.2;
+  int max_substeps = 20000;               //!< an edge needing more is treated as colliding
+};
+
+//! The counters the report carries.
+struct CollisionStats {
+  std::size_t pose_checks = 0;            //!< node poses and edge sub-step poses examined
+  std::size_t edge_checks = 0;
+  std::size_t rays_cast = 0;
+  std::size_t point_queries = 0;
+  std::size_t decided_free_early = 0;     //!< poses proven free by the distance query
+  std::size_t decided_colliding_early = 0;  //!< poses proven colliding by a ray hit
+  std::size_t edges_free_early = 0;       //!< whole edges proven free by one distance query
+  std::size_t passed_exact = 0;           //!< poses handed to the exact stage (FCL)
+  std::size_t confirmed_colliding = 0;    //!< of those, found colliding
+  CollisionStats& operator+=(const CollisionStats& o);
+};
+
+class CollisionModel {
+ public:
+  //! `head_mesh`: tip at the origin, nozzle axis +z. `platform_mesh`: machine frame, zero pose.
+  CollisionModel(const MachineProfile& profile, const TriangleMesh& head_mesh, const TriangleMesh& platform_mesh,
+                 const PrintJob& job, const CollisionSettings& settings = {});
+
+  const HeadShape& head() const { return head_; }
+  const HeadShape& swept_head() const { return swept_; }
+  const std::vector<Bead>& beads() const { return beads_; }  //!< sorted by order
+  const std::vector<std::array<Vec3, 3>>& platform() const { return platform_; }  //!< part frame
+  const CollisionSettings& settings() const { return settings_; }
+  std::size_t layer_count() const { return layer_first_id_.size(); }
+  //! Layer of a waypoint id (print order).
+  std::uint32_t layer_of(std::size_t id) const;
+
+  //! The head's frame (tip at the active tool's tip) in the part frame.
+  Eigen::Isometry3d head_to_part(const AxisConfig& q, int tool) const;
+  //! Poses of the sub-steps of the straight machine move from `from` to `to` (both ends included;
+  //! continuous axes take the shorter way). Empty when more than max_substeps would be needed.
+  std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
+  //! Bound on how far any head point moves relative to the part during that move [mm].
+  double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
+  //! `to` with continuous axes unwrapped next to `from`.
+  AxisConfig unwrap_to(const AxisConfig& from, const AxisConfig& to) const;
+
+ private:
+  const MachineProfile& profile_;
+  KinematicChain chain_;
+  CollisionSettings settings_;
+  HeadShape head_;
+  HeadShape swept_;
+  std::vector<Bead> beads_;
+  std::vector<std::array<Vec3, 3>> platform_;
+  std::vector<std::size_t> layer_first_id_;
+  double pivot_sum_mm_ = 0.0;
+};
+
+//! The profile's head and platform meshes; InputError names the profile field when one is missing.
+struct CollisionMeshes {
+  TriangleMesh head;
+  TriangleMesh platform;
+};
+CollisionMeshes load_collision_meshes(const MachineProfile& profile);
+
+//! True when a face plane of the head separates the bead (given in the head frame): a cheap proof
+//! of freedom that spares the exact test.
+bool bead_separated(const HeadShape& head, const Vec3& a_head, const Vec3& b_head, double radius_mm);
+
+//! Exact test of one placed head against given obstacles (head frame -> part frame transform).
+bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part, const std::vector<const Bead*>& beads,
+                   const std::vector<const std::array<Vec3, 3>*>& triangles);
+//! Deepest penetration of the head into those obstacles [mm] (0 when free).
+double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_to_part,
+                           const std::vector<const Bead*>& beads,
+                           const std::vector<const std::array<Vec3, 3>*>& triangles);
+
+}  // namespace maam

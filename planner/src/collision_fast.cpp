@@ -1,0 +1,425 @@
+#include "maam/collision_fast.hpp"
+
+#include <embree3/rtcore.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace maam {
+namespace {
+
+constexpr unsigned kInvalid = RTC_INVALID_GEOMETRY_ID;
+constexpr float kQueryPad_mm = 1e-3f;  // Embree culls in float: search a little wider, test in double
+constexpr double kHitVerify_mm = 1e-3;  // a ray hit is moved this far into the bead before the proof
+constexpr int kRays = 32;
+
+//! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
+//! geometry (bounds only; no ray is ever cast at them).
+struct BeadSpan {
+  const Bead* first;
+};
+
+void bead_bounds(const RTCBoundsFunctionArguments* args) {
+  const Bead& b = static_cast<const BeadSpan*>(args->geometryUserPtr)->first[args->primID];
+  const Eigen::Vector3d lo = b.a_mm.cwiseMin(b.b_mm).array() - b.radius_mm;
+  const Eigen::Vector3d hi = b.a_mm.cwiseMax(b.b_mm).array() + b.radius_mm;
+  RTCBounds* o = args->bounds_o;
+  o->lower_x = std::nextafter(float(lo.x()), -1e30f), o->lower_y = std::nextafter(float(lo.y()), -1e30f);
+  o->lower_z = std::nextafter(float(lo.z()), -1e30f);
+  o->upper_x = std::nextafter(float(hi.x()), 1e30f), o->upper_y = std::nextafter(float(hi.y()), 1e30f);
+  o->upper_z = std::nextafter(float(hi.z()), 1e30f);
+}
+void no_intersect(const RTCIntersectFunctionNArguments*) {}
+void no_occluded(const RTCOccludedFunctionNArguments*) {}
+
+std::shared_ptr<fcl::Convexd> to_fcl(const ConvexPolytope& poly) {
+  auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(poly.vertices.begin(), poly.vertices.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->reserve(poly.triangles.size() * 4);
+  for (const auto& t : poly.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  return std::make_shared<fcl::Convexd>(vertices, int(poly.triangles.size()), faces);
+}
+
+}  // namespace
+
+struct FastCollisionChecker::Impl {
+  //! What a point query or ray filter needs to know; the Embree context is the first member.
+  struct RayContext {
+    RTCIntersectContext base;
+    const Impl* self;
+    std::size_t limit;
+  };
+  struct Window {
+    std::vector<const Bead*> beads;
+    std::vector<const std::array<Vec3, 3>*> triangles;
+  };
+  struct Query {
+    const Impl* self;
+    std::size_t limit;
+    Vec3 centre;
+    double radius;
+    bool collect;
+    bool found;
+    Window* window;
+  };
+
+  explicit Impl(const CollisionModel& m) : model(m) {
+    device = rtcNewDevice("threads=1");
+    if (!device) throw std::runtime_error("Embree: cannot create a device");
+    top = rtcNewScene(device);
+    top_points = rtcNewScene(device);
+    const auto& beads = model.beads();
+    const std::size_t layers = model.layer_count();
+    layer_offset.assign(layers + 1, beads.size());
+    for (std::size_t i = beads.size(); i-- > 0;) layer_offset[beads[i].layer] = i;
+    for (std::size_t l = layers; l-- > 0;) layer_offset[l] = std::min(layer_offset[l], layer_offset[l + 1]);
+    instances.assign(layers, nullptr);
+    point_instances.assign(layers, nullptr);
+    spans.resize(layers);
+    for (std::size_t l = 0; l < layers; ++l) {
+      const std::size_t first = layer_offset[l], count = layer_offset[l + 1] - first;
+      if (count == 0) continue;
+      RTCScene scene = rtcNewScene(device);
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                            4 * sizeof(float), 2 * count));
+      auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
+                                                                   sizeof(unsigned), count));
+      for (std::size_t k = 0; k < count; ++k) {
+        const Bead& b = beads[first + k];
+        const float r = float(b.radius_mm);
+        float* p = v + 8 * k;
+        p[0] = float(b.a_mm.x()), p[1] = float(b.a_mm.y()), p[2] = float(b.a_mm.z()), p[3] = r;
+        p[4] = float(b.b_mm.x()), p[5] = float(b.b_mm.y()), p[6] = float(b.b_mm.z()), p[7] = r;
+        index[k] = unsigned(2 * k);
+      }
+      rtcSetGeometryIntersectFilterFunction(g, &Impl::printed_only);
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(scene, g);
+      rtcReleaseGeometry(g);
+      rtcCommitScene(scene);
+      layer_scenes.push_back(scene);
+      RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(inst, scene);
+      const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+      rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+      rtcCommitGeometry(inst);
+      rtcAttachGeometryByID(top, inst, unsigned(l));
+      rtcDisableGeometry(inst);
+      instances[l] = inst;
+
+      spans[l].first = beads.data() + first;
+      RTCScene pscene = rtcNewScene(device);
+      RTCGeometry u = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+      rtcSetGeometryUserPrimitiveCount(u, unsigned(count));
+      rtcSetGeometryUserData(u, &spans[l]);
+      rtcSetGeometryBoundsFunction(u, &bead_bounds, nullptr);
+      rtcSetGeometryIntersectFunction(u, &no_intersect);
+      rtcSetGeometryOccludedFunction(u, &no_occluded);
+      rtcCommitGeometry(u);
+      rtcAttachGeometry(pscene, u);
+      rtcReleaseGeometry(u);
+      rtcCommitScene(pscene);
+      layer_scenes.push_back(pscene);
+      RTCGeometry pinst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(pinst, pscene);
+      rtcSetGeometryTransform(pinst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+      rtcCommitGeometry(pinst);
+      rtcAttachGeometryByID(top_points, pinst, unsigned(l));
+      rtcDisableGeometry(pinst);
+      point_instances[l] = pinst;
+    }
+    if (!model.platform().empty()) {
+      attach_platform(top, unsigned(layers));
+      attach_platform(top_points, unsigned(layers));
+    }
+    rtcCommitScene(top);
+    rtcCommitScene(top_points);
+    check("building the obstacle scenes");
+
+    head_fcl = to_fcl(model.head().hull);
+    swept_fcl = to_fcl(model.swept_head().hull);
+    for (const HeadShape* shape : {&model.head(), &model.swept_head()}) {
+      auto& rays = shape == &model.head() ? head_rays : swept_rays;
+      const auto& v = shape->hull.vertices;
+      const std::size_t n = std::min<std::size_t>(kRays, v.size());
+      for (std::size_t k = 0; k < n; ++k) rays.push_back(v[k * v.size() / n]);
+    }
+  }
+
+  void attach_platform(RTCScene scene, unsigned id) {
+    const auto& platform = model.platform();
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), 3 * platform.size()));
+    auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned), platform.size()));
+    for (std::size_t t = 0; t < platform.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& p = platform[t][std::size_t(k)];
+        float* out = v + 9 * t + 3 * std::size_t(k);
+        out[0] = float(p.x()), out[1] = float(p.y()), out[2] = float(p.z());
+        index[3 * t + std::size_t(k)] = unsigned(3 * t + std::size_t(k));
+      }
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(scene, g, id);
+    rtcReleaseGeometry(g);
+  }
+
+  ~Impl() {
+    for (RTCGeometry inst : instances)
+      if (inst) rtcReleaseGeometry(inst);
+    for (RTCGeometry inst : point_instances)
+      if (inst) rtcReleaseGeometry(inst);
+    rtcReleaseScene(top);
+    rtcReleaseScene(top_points);
+    for (RTCScene s : layer_scenes) rtcReleaseScene(s);
+    rtcReleaseDevice(device);
+  }
+
+  void check(const char* what) const {
+    if (const RTCError e = rtcGetDeviceError(device); e != RTC_ERROR_NONE)
+      throw std::runtime_error(std::string("Embree: ") + what + " failed (error " + std::to_string(int(e)) + ")");
+  }
+
+  //! Instances of the layers up to the one being printed are in the top scene, later ones not.
+  void activate(std::size_t order_limit) const {
+    const std::size_t layer = model.layer_of(order_limit);
+    if (layer == active_layer) return;
+    for (std::size_t l = 0; l < instances.size(); ++l) {
+      if (!instances[l]) continue;
+      const bool on = l <= layer;
+      const bool was = active_layer != kNone && l <= active_layer;
+      if (on && !was) rtcEnableGeometry(instances[l]), rtcEnableGeometry(point_instances[l]);
+      if (!on && was) rtcDisableGeometry(instances[l]), rtcDisableGeometry(point_instances[l]);
+    }
+    rtcCommitScene(top);
+    rtcCommitScene(top_points);
+    active_layer = layer;
+  }
+
+  const Bead& bead(unsigned layer, unsigned prim) const { return model.beads()[layer_offset[layer] + prim]; }
+
+  static void printed_only(const RTCFilterFunctionNArguments* args) {
+    const auto* ctx = reinterpret_cast<const RayContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      const unsigned layer = RTCHitN_instID(args->hit, args->N, i, 0);
+      const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+      if (ctx->self->bead(layer, prim).order > ctx->limit) args->valid[i] = 0;
+    }
+  }
+
+  static bool visit(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<Query*>(args->userPtr);
+    const RTCPointQueryContext* ctx = args->context;
+    const unsigned layer = ctx->instStackSize > 0 ? ctx->instID[ctx->instStackSize - 1] : kInvalid;
+    double d;
+    const Bead* b = nullptr;
+    const std::array<Vec3, 3>* t = nullptr;
+    if (layer != kInvalid) {
+      b = &q->self->bead(layer, args->primID);
+      if (b->order > q->limit) return false;
+      d = (closest_point_on_segment(q->centre, b->a_mm, b->b_mm) - q->centre).norm() - b->radius_mm;
+    } else {
+      t = &q->self->model.platform()[args->primID];
+      d = (closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm();
+    }
+    if (d > q->radius) return false;
+    q->found = true;
+    if (q->collect) {
+      if (b) q->window->beads.push_back(b);
+      else q->window->triangles.push_back(t);
+      return false;
+    }
+    args->query->radius = 0.0f;  // one is enough: stop the traversal
+    return true;
+  }
+
+  //! Whether any obstacle of order <= limit comes within `radius` of `centre`; with `window`,
+  //! collects all of them.
+  bool any_within(const Vec3& centre, double radius, std::size_t limit, Window* window) const {
+    ++stats.point_queries;
+    Query q{this, limit, centre, radius, window != nullptr, false, window};
+    RTCPointQuery pq;
+    pq.x = float(centre.x()), pq.y = float(centre.y()), pq.z = float(centre.z());
+    pq.radius = float(radius) * (1.0f + 1e-6f) + kQueryPad_mm;
+    pq.time = 0.0f;
+    RTCPointQueryContext ctx;
+    rtcInitPointQueryContext(&ctx);
+    rtcPointQuery(top_points, &pq, &ctx, &Impl::visit, &q);
+    return q.found;
+  }
+
+  //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
+  //! double precision a little inside the obstacle, proves a collision.
+  bool ray_proves_collision(const HeadShape& shape, const std::vector<Vec3>& ends, const Eigen::Isometry3d& to_part,
+                            std::size_t limit) const {
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    const Vec3 origin = to_part * shape.core_mm;
+    for (const Vec3& end_head : ends) {
+      const Vec3 end = to_part * end_head;
+      const Vec3 dir = end - origin;
+      const double len = dir.norm();
+      if (len <= 0.0) continue;
+      ++stats.rays_cast;
+      RayContext ctx;
+      rtcInitIntersectContext(&ctx.base);
+      ctx.self = this;
+      ctx.limit = limit;
+      RTCRayHit rh{};
+      rh.ray.org_x = float(origin.x()), rh.ray.org_y = float(origin.y()), rh.ray.org_z = float(origin.z());
+      rh.ray.dir_x = float(dir.x() / len), rh.ray.dir_y = float(dir.y() / len), rh.ray.dir_z = float(dir.z() / len);
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = float(len);
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.hit.geomID = kInvalid;
+      rh.hit.instID[0] = kInvalid;
+      rtcIntersect1(top, &ctx.base, &rh);
+      if (rh.hit.geomID == kInvalid) continue;
+      const Vec3 x = origin + (double(rh.ray.tfar) / len) * dir;
+      Vec3 inside;
+      if (rh.hit.instID[0] != kInvalid) {
+        const Bead& b = bead(rh.hit.instID[0], rh.hit.primID);
+        const Vec3 y = closest_point_on_segment(x, b.a_mm, b.b_mm);
+        const double dist = (x - y).norm();
+        inside = dist > kHitVerify_mm ? x + (y - x) * (kHitVerify_mm / dist) : y;
+        if ((inside - y).norm() >= b.radius_mm) continue;
+      } else {
+        const auto& t = model.platform()[rh.hit.primID];
+        inside = closest_point_on_triangle(x, t[0], t[1], t[2]);
+        if ((inside - x).norm() > 1e-2) continue;
+      }
+      const Vec3 h = to_head * inside;
+      double g = -std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < shape.hull.normals.size(); ++j)
+        g = std::max(g, shape.hull.normals[j].dot(h) - shape.hull.offsets[j]);
+      if (g < 0.0) return true;
+    }
+    return false;
+  }
+
+  bool fcl_collides(bool swept, const Eigen::Isometry3d& to_part, const Window& w) const {
+    const fcl::Convexd& head = swept ? *swept_fcl : *head_fcl;
+    const fcl::Transform3d tf_head(to_part.matrix());
+    fcl::CollisionRequestd request;
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    const HeadShape& shape = swept ? model.swept_head() : model.head();
+    for (const Bead* b : w.beads) {
+      if (bead_separated(shape, to_head * b->a_mm, to_head * b->b_mm, b->radius_mm)) continue;
+      const Vec3 d = b->b_mm - b->a_mm;
+      const double len = d.norm();
+      fcl::Capsuled capsule(b->radius_mm, len);
+      fcl::Transform3d tf = fcl::Transform3d::Identity();
+      tf.translation() = 0.5 * (b->a_mm + b->b_mm);
+      if (len > 0.0) tf.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), d / len).toRotationMatrix();
+      fcl::CollisionResultd result;
+      if (fcl::collide(&head, tf_head, &capsule, tf, request, result) > 0) return true;
+    }
+    if (w.triangles.empty()) return false;
+    // FCL has no convex-triangle pair; a small mesh of the window's triangles has one.
+    fcl::BVHModel<fcl::OBBRSSd> mesh;
+    mesh.beginModel(int(w.triangles.size()), int(3 * w.triangles.size()));
+    for (const auto* t : w.triangles) mesh.addTriangle((*t)[0], (*t)[1], (*t)[2]);
+    mesh.endModel();
+    fcl::CollisionResultd result;
+    return fcl::collide(&head, tf_head, &mesh, fcl::Transform3d::Identity(), request, result) > 0;
+  }
+
+  bool pose_free(const AxisConfig& q, int tool, std::size_t limit, bool swept) const {
+    ++stats.pose_checks;
+    activate(limit);
+    const HeadShape& shape = swept ? model.swept_head() : model.head();
+    const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
+    const Vec3 centre = to_part * shape.centre_mm;
+    if (!any_within(centre, shape.bounding_radius_mm, limit, nullptr)) {
+      ++stats.decided_free_early;
+      return true;
+    }
+    if (ray_proves_collision(shape, swept ? swept_rays : head_rays, to_part, limit)) {
+      ++stats.decided_colliding_early;
+      return false;
+    }
+    Window w;
+    any_within(centre, shape.bounding_radius_mm, limit, &w);
+    ++stats.passed_exact;
+    if (fcl_collides(swept, to_part, w)) {
+      ++stats.confirmed_colliding;
+      return false;
+    }
+    return true;
+  }
+
+  static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  const CollisionModel& model;
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;                 //!< for rays: beads as Embree round curves
+  RTCScene top_points = nullptr;          //!< for distance queries: beads as user geometry
+  std::vector<RTCScene> layer_scenes;
+  std::vector<RTCGeometry> instances;     //!< per layer, null when it has no bead
+  std::vector<RTCGeometry> point_instances;
+  std::vector<BeadSpan> spans;
+  std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
+  std::shared_ptr<fcl::Convexd> head_fcl, swept_fcl;
+  std::vector<Vec3> head_rays, swept_rays;  //!< ray ends in the head frame
+  mutable std::size_t active_layer = kNone;
+  mutable CollisionStats stats;
+};
+
+FastCollisionChecker::FastCollisionChecker(const CollisionModel& model) : impl_(std::make_unique<Impl>(model)) {}
+FastCollisionChecker::~FastCollisionChecker() = default;
+
+const CollisionStats& FastCollisionChecker::stats() const { return impl_->stats; }
+
+bool FastCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
+  return impl_->pose_free(q, tool, order_limit, swept);
+}
+
+bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
+  return impl_->pose_free(pose.axes, pose.tool, pose.waypoint->id, false);
+}
+
+double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
+  const std::size_t limit = pose.waypoint->id;
+  impl_->activate(limit);
+  const Eigen::Isometry3d to_part = impl_->model.head_to_part(pose.axes, pose.tool);
+  const HeadShape& shape = impl_->model.head();
+  Impl::Window w;
+  impl_->any_within(to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
+  return head_penetration_mm(shape, to_part, w.beads, w.triangles);
+}
+
+bool FastCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
+  Impl& m = *impl_;
+  ++m.stats.edge_checks;
+  const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
+  const CollisionModel& model = m.model;
+  const AxisConfig b = model.unwrap_to(from.axes, to.axes);
+  const std::vector<AxisConfig> steps = model.substeps(from.axes, b, to.tool);
+  if (steps.empty()) return false;
+  // Every inflated sub-step head lies within R + D/2 of the centre at the middle of the move.
+  AxisConfig mid;
+  mid.linear_mm = 0.5 * (from.axes.linear_mm + b.linear_mm);
+  for (std::size_t a = 0; a < 2; ++a) mid.rotary_rad[a] = 0.5 * (from.axes.rotary_rad[a] + b.rotary_rad[a]);
+  const HeadShape& shape = model.swept_head();
+  const double d = model.motion_bound_mm(from.axes, b, to.tool);
+  m.activate(limit);
+  if (!m.any_within(model.head_to_part(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d, limit,
+                    nullptr)) {
+    ++m.stats.edges_free_early;
+    return true;
+  }
+  for (const AxisConfig& q : steps)
+    if (!m.pose_free(q, to.tool, limit, true)) return false;
+  return true;
+}
+
+}  // namespace maam

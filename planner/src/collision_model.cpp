@@ -1,0 +1,200 @@
+#include "maam/collision_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "maam/error.hpp"
+
+namespace maam {
+
+CollisionStats& CollisionStats::operator+=(const CollisionStats& o) {
+  pose_checks += o.pose_checks;
+  edge_checks += o.edge_checks;
+  rays_cast += o.rays_cast;
+  point_queries += o.point_queries;
+  decided_free_early += o.decided_free_early;
+  decided_colliding_early += o.decided_colliding_early;
+  edges_free_early += o.edges_free_early;
+  passed_exact += o.passed_exact;
+  confirmed_colliding += o.confirmed_colliding;
+  return *this;
+}
+
+CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh& head_mesh,
+                               const TriangleMesh& platform_mesh, const PrintJob& job,
+                               const CollisionSettings& settings)
+    : profile_(profile), chain_(profile.chain()), settings_(settings) {
+  if (!(settings.sweep_inflation_mm > 0.0)) throw std::invalid_argument("collision: sweep inflation must be > 0");
+  head_ = make_head_shape(head_mesh, profile.tip_clearance_mm);
+  swept_ = inflate_head_shape(head_, settings.sweep_inflation_mm);
+  for (const RotaryAxis& axis : profile.rotary) pivot_sum_mm_ += axis.pivot_mm.norm();
+
+  for (std::size_t l = 0; l < job.layers.size(); ++l) {
+    const Layer& layer = job.layers[l];
+    std::size_t first = layer_first_id_.empty() ? 0 : layer_first_id_.back();
+    bool found = false;
+    for (const Toolpath& path : layer.toolpaths) {
+      for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
+        const Waypoint& w = path.waypoints[i];
+        if (!found) first = w.id, found = true;
+        if (i == 0) continue;
+        const Waypoint& v = path.waypoints[i - 1];
+        Bead bead;
+        bead.a_mm = v.position_mm - v.orientation.normalized() * (0.5 * v.thickness_mm);
+        bead.b_mm = w.position_mm - w.orientation.normalized() * (0.5 * w.thickness_mm);
+        bead.radius_mm = 0.5 * std::max({v.width_mm, w.width_mm, v.thickness_mm, w.thickness_mm});
+        bead.order = w.id;
+        bead.layer = std::uint32_t(l);
+        beads_.push_back(bead);
+      }
+    }
+    layer_first_id_.push_back(first);
+  }
+  std::stable_sort(beads_.begin(), beads_.end(), [](const Bead& a, const Bead& b) { return a.order < b.order; });
+
+  // The platform rides on the table with the part: fixed in the part frame.
+  platform_.reserve(platform_mesh.triangles.size());
+  for (const auto& t : platform_mesh.triangles) {
+    std::array<Vec3, 3> tri;
+    for (int k = 0; k < 3; ++k)
+      tri[std::size_t(k)] = platform_mesh.vertices[t[std::size_t(k)]].cast<double>() - profile.part_origin_mm;
+    platform_.push_back(tri);
+  }
+}
+
+std::uint32_t CollisionModel::layer_of(std::size_t id) const {
+  const auto it = std::upper_bound(layer_first_id_.begin(), layer_first_id_.end(), id);
+  return it == layer_first_id_.begin() ? 0u : std::uint32_t(it - layer_first_id_.begin() - 1);
+}
+
+Eigen::Isometry3d CollisionModel::head_to_part(const AxisConfig& q, int tool) const {
+  Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();
+  tip.translate(profile_.tools[std::size_t(tool)].offset_mm);
+  return chain_.part_to_machine(q.rotary_rad).inverse(Eigen::Isometry) * chain_.head_to_machine(q) * tip;
+}
+
+AxisConfig CollisionModel::unwrap_to(const AxisConfig& from, const AxisConfig& to) const {
+  AxisConfig out = to;
+  for (std::size_t a = 0; a < 2; ++a)
+    if (profile_.rotary[a].continuous) out.rotary_rad[a] = unwrap_near(to.rotary_rad[a], from.rotary_rad[a]);
+  return out;
+}
+
+double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
+  // A head point z moves relative to the part at most |dL| plus, per rotary axis, |dtheta| times
+  // its distance from that axis; that distance is below |L| + |tool| + reach + 2 sum |pivot|.
+  const AxisConfig to = unwrap_to(from, to_in);
+  const double reach = std::max(head_.reach_mm, swept_.reach_mm) + profile_.tools[std::size_t(tool)].offset_mm.norm();
+  const double lever = std::max(from.linear_mm.norm(), to.linear_mm.norm()) + reach + 2.0 * pivot_sum_mm_;
+  double d = (to.linear_mm - from.linear_mm).norm();
+  for (std::size_t a = 0; a < 2; ++a) d += std::abs(to.rotary_rad[a] - from.rotary_rad[a]) * lever;
+  return d;
+}
+
+std::vector<AxisConfig> CollisionModel::substeps(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
+  const AxisConfig to = unwrap_to(from, to_in);
+  const double d = motion_bound_mm(from, to, tool);
+  // Every pose in between lies within d / (2N) of a sample: the inflation covers it.
+  const double steps = std::ceil(d / (2.0 * settings_.sweep_inflation_mm));
+  if (steps > double(settings_.max_substeps)) return {};
+  const int n = std::max(1, int(steps));
+  std::vector<AxisConfig> out(std::size_t(n) + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double t = double(k) / double(n);
+    AxisConfig& q = out[std::size_t(k)];
+    q.linear_mm = from.linear_mm + t * (to.linear_mm - from.linear_mm);
+    for (std::size_t a = 0; a < 2; ++a) q.rotary_rad[a] = from.rotary_rad[a] + t * (to.rotary_rad[a] - from.rotary_rad[a]);
+  }
+  return out;
+}
+
+CollisionMeshes load_collision_meshes(const MachineProfile& profile) {
+  if (profile.head_mesh.empty())
+    throw InputError(profile.source.string() + ": head.mesh",
+                     "collision checking needs the head mesh; add it or plan with --no-collision");
+  if (profile.platform_mesh.empty())
+    throw InputError(profile.source.string() + ": platform.mesh",
+                     "collision checking needs the platform mesh; add it or plan with --no-collision");
+  CollisionMeshes m{load_obj(profile.head_mesh), load_obj(profile.platform_mesh)};
+  return m;
+}
+
+namespace {
+
+//! Obstacles in the head frame, so the polytope stays as built.
+struct Local {
+  const Eigen::Isometry3d to_head;
+  explicit Local(const Eigen::Isometry3d& head_to_part) : to_head(head_to_part.inverse(Eigen::Isometry)) {}
+  Vec3 operator()(const Vec3& p) const { return to_head * p; }
+};
+
+bool bead_near(const HeadShape& head, const Vec3& a, const Vec3& b, double r) {
+  return (closest_point_on_segment(head.centre_mm, a, b) - head.centre_mm).norm() <= head.bounding_radius_mm + r;
+}
+
+bool beyond_a_face(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, double r) {
+  for (std::size_t j = 0; j < poly.normals.size(); ++j)
+    if (poly.normals[j].dot(a) - poly.offsets[j] > r && poly.normals[j].dot(b) - poly.offsets[j] > r) return true;
+  return false;
+}
+
+bool triangle_near(const HeadShape& head, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return (closest_point_on_triangle(head.centre_mm, a, b, c) - head.centre_mm).norm() <= head.bounding_radius_mm;
+}
+
+double triangle_depth(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Deepest hull vertex behind the triangle's plane whose projection falls inside the triangle.
+  const Vec3 n = (b - a).cross(c - a).normalized();
+  double depth = 1e-6;  // touching counts as a little penetration
+  for (const Vec3& v : poly.vertices) {
+    const double h = n.dot(v - a);
+    if (h >= 0.0) continue;
+    const Vec3 p = v - h * n;
+    if ((closest_point_on_triangle(p, a, b, c) - p).squaredNorm() < 1e-18) depth = std::max(depth, -h);
+  }
+  return depth;
+}
+
+}  // namespace
+
+bool bead_separated(const HeadShape& head, const Vec3& a, const Vec3& b, double r) {
+  return !bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r);
+}
+
+bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part, const std::vector<const Bead*>& beads,
+                   const std::vector<const std::array<Vec3, 3>*>& triangles) {
+  const Local local(head_to_part);
+  for (const Bead* bead : beads) {
+    const Vec3 a = local(bead->a_mm), b = local(bead->b_mm);
+    const double r = bead->radius_mm;
+    if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
+    if (segment_signed_distance(head.hull, a, b, r) <= r) return true;
+  }
+  for (const auto* t : triangles) {
+    const Vec3 a = local((*t)[0]), b = local((*t)[1]), c = local((*t)[2]);
+    if (triangle_near(head, a, b, c) && triangle_intersects(head.hull, a, b, c)) return true;
+  }
+  return false;
+}
+
+double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_to_part,
+                           const std::vector<const Bead*>& beads,
+                           const std::vector<const std::array<Vec3, 3>*>& triangles) {
+  const Local local(head_to_part);
+  double depth = 0.0;
+  for (const Bead* bead : beads) {
+    const Vec3 a = local(bead->a_mm), b = local(bead->b_mm);
+    const double r = bead->radius_mm;
+    if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
+    depth = std::max(depth, r - segment_signed_distance(head.hull, a, b));
+  }
+  for (const auto* t : triangles) {
+    const Vec3 a = local((*t)[0]), b = local((*t)[1]), c = local((*t)[2]);
+    if (triangle_near(head, a, b, c) && triangle_intersects(head.hull, a, b, c))
+      depth = std::max(depth, triangle_depth(head.hull, a, b, c));
+  }
+  return depth;
+}
+
+}  // namespace maam

@@ -1,0 +1,68 @@
+// The collision fixtures end to end with collision checking on: every waypoint printed, and the
+// written G-code free of collisions by the brute-force checker.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "collision_support.hpp"
+#include "e2e_support.hpp"
+#include "maam/collision_fixtures.hpp"
+#include "maam/pipeline.hpp"
+
+namespace maam {
+namespace {
+
+struct Fixture {
+  const char* name;
+  SampleModel (*make)();
+};
+
+void PrintTo(const Fixture& f, std::ostream* os) { *os << f.name; }
+
+class CollisionFixture : public ::testing::TestWithParam<Fixture> {};
+
+TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
+  const std::filesystem::path dir = test::scratch_dir(GetParam().name);
+  write_reference_model(GetParam().make(), dir);
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  const auto& c = report["collision"];
+  std::printf("%s: %zu waypoints, %zu needed variants, %zu unavoidable, %zu poses (%zu to FCL), %zu edge fallbacks, %zu breaks\n",
+              GetParam().name, r.waypoints_read, c["waypoints_needing_variants"].get<std::size_t>(),
+              c["unavoidable"].get<std::size_t>(), c["pose_checks"].get<std::size_t>(),
+              c["poses_passed_to_fcl"].get<std::size_t>(), c["edge_fallbacks"].get<std::size_t>(), r.summary.breaks.size());
+  EXPECT_EQ(report["waypoints"]["not_printed"], 0) << report["waypoints"]["not_printed_list"].dump();
+  EXPECT_EQ(report["waypoints"]["printed"], report["waypoints"]["read"]);
+  // The fixture provokes collisions: without variants it would collide.
+  EXPECT_GT(c["waypoints_needing_variants"].get<std::size_t>(), 0u);
+  EXPECT_EQ(c["unavoidable"], 0) << c["unavoidable_list"].dump();
+  // Breaks for a collision are counted and reported; their resume poses are not yet re-planned.
+  EXPECT_LE(c["colliding_edges_printed"].get<std::size_t>(), c["breaks_for_collision"].get<std::size_t>());
+  const test::CollisionRecheck check = test::recheck_collisions(o, r.gcode);
+  EXPECT_GT(check.poses, 0u);
+  EXPECT_EQ(check.unmatched, 0u);
+  EXPECT_EQ(check.colliding_poses, 0u) << "first at G-code line " << check.first_colliding_line;
+  EXPECT_EQ(check.colliding_edges, 0u) << "first at G-code line " << check.first_colliding_line;
+  const test::SegmentCheck segments = test::check_segments(o, r.gcode);
+  EXPECT_EQ(segments.missing, 0u);
+
+  // The same plan without collision checking collides: the re-check can tell.
+  o.collision = false;
+  const PipelineResult off = run_pipeline(o);
+  const test::CollisionRecheck bad = test::recheck_collisions(o, off.gcode);
+  EXPECT_GT(bad.colliding_poses, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Analytic, CollisionFixture,
+    ::testing::Values(Fixture{"leaning_plate", [] { return make_leaning_plate(); }},
+                      Fixture{"wall_and_leaning_path", [] { return make_wall_and_leaning_path(); }},
+                      Fixture{"overhang", [] { return make_overhang(); }}),
+    [](const auto& param_info) { return std::string(param_info.param.name); });
+
+}  // namespace
+}  // namespace maam

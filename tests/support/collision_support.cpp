@@ -1,0 +1,107 @@
+#include "collision_support.hpp"
+
+#include <charconv>
+#include <sstream>
+
+#include "maam/collision_exact.hpp"
+#include "maam/collision_model.hpp"
+#include "maam/gcode_executor.hpp"
+#include "maam/layer_thickness.hpp"
+#include "maam/waypoint_reader.hpp"
+
+namespace maam::test {
+namespace {
+
+//! The value of `letter` on a G-code line, if present.
+std::optional<double> word(std::string_view line, char letter) {
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    if (line[i] == ';') break;
+    if (line[i] != letter || (i > 0 && line[i - 1] != ' ')) continue;
+    double v = 0.0;
+    const auto r = std::from_chars(line.data() + i + 1, line.data() + line.size(), v);
+    if (r.ec == std::errc()) return v;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride) {
+  const MachineProfile profile = load_machine_profile(resolve_machine_profile(options.machine));
+  WaypointReaderOptions reader;
+  reader.up_axis = options.up_axis;
+  reader.default_width_mm = profile.default_width_mm;
+  PrintJob job = read_waypoint_folder(options.input, reader);
+  ThicknessOptions thickness;
+  std::filesystem::path folder = std::filesystem::absolute(options.input).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();
+  if (std::filesystem::is_directory(folder.parent_path() / "layer")) thickness.layer_folder = folder.parent_path() / "layer";
+  thickness.platform_z_mm = profile.platform_top_part_z_mm();
+  thickness.min_mm = profile.thickness_min_mm;
+  thickness.max_mm = profile.thickness_max_mm;
+  assign_layer_thickness(job, thickness, options.up_axis == UpAxis::y);
+  const CollisionMeshes meshes = load_collision_meshes(profile);
+  const CollisionModel model(profile, meshes.head, meshes.platform, job);
+  const ExactCollisionChecker exact(model);
+
+  std::vector<const Waypoint*> order;
+  for (const Layer& layer : job.layers)
+    for (const Toolpath& path : layer.toolpaths)
+      for (const Waypoint& w : path.waypoints) order.push_back(&w);
+
+  std::istringstream in(gcode);
+  ExecutionOptions exec;
+  exec.keep_segments = true;
+  const ExecutionStats stats = execute_gcode(in, profile, exec);
+  std::vector<std::string_view> lines;
+  for (std::size_t start = 0; start < gcode.size();) {
+    const std::size_t end = std::min(gcode.find('\n', start), gcode.size());
+    lines.push_back(std::string_view(gcode).substr(start, end - start));
+    start = end + 1;
+  }
+
+  // Modal axis words: a move keeps the values it does not name.
+  std::vector<AxisConfig> axes(lines.size() + 1);
+  AxisConfig current;
+  const char letters[5] = {profile.linear[0].letter, profile.linear[1].letter, profile.linear[2].letter,
+                           profile.rotary[0].letter, profile.rotary[1].letter};
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    for (int k = 0; k < 5; ++k)
+      if (const auto v = word(lines[i], letters[k])) {
+        if (k < 3) current.linear_mm[k] = *v;
+        else current.rotary_rad[std::size_t(k - 3)] = deg_to_rad(*v);
+      }
+    axes[i + 1] = current;  // 1-based line numbers
+  }
+
+  CollisionRecheck out;
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < stats.segments.size(); ++k) {
+    const ExecutedSegment& s = stats.segments[k];
+    std::size_t j = next;
+    while (j < order.size() && (order[j]->position_mm - s.to_mm).norm() > 2e-3) ++j;
+    if (j == order.size()) {
+      ++out.unmatched;
+      continue;
+    }
+    next = j;  // a resumed path repeats its first waypoint: do not move past it
+    if (k % stride != 0) continue;
+    const std::size_t id = order[j]->id;
+    const AxisConfig& q = axes[s.line];
+    ++out.poses;
+    if (!exact.pose_free(q, s.tool, id, false)) {
+      if (out.colliding_poses++ == 0 && out.colliding_edges == 0) out.first_colliding_line = s.line;
+    }
+    // Sweeps of consecutive extruding moves (a move after a travel starts from a travel pose).
+    if (k == 0 || stats.segments[k - 1].line + 1 != s.line) continue;
+    ++out.edges;
+    const std::vector<AxisConfig> steps = model.substeps(axes[s.line - 1], q, s.tool);
+    bool edge_free = !steps.empty();
+    for (const AxisConfig& step : steps)
+      if (edge_free && !exact.pose_free(step, s.tool, id, true)) edge_free = false;
+    if (!edge_free && out.colliding_edges++ == 0 && out.colliding_poses == 0) out.first_colliding_line = s.line;
+  }
+  return out;
+}
+
+}  // namespace maam::test

@@ -1,0 +1,24 @@
+// Re-checks written G-code for collisions with the brute-force checker, from the text alone.
+#pragma once
+
+#include <string>
+
+#include "maam/pipeline.hpp"
+
+namespace maam::test {
+
+struct CollisionRecheck {
+  std::size_t poses = 0;                  //!< extruding move ends checked
+  std::size_t colliding_poses = 0;
+  std::size_t edges = 0;                  //!< extruding moves right after another, checked as sweeps
+  std::size_t colliding_edges = 0;
+  std::size_t first_colliding_line = 0;
+  std::size_t unmatched = 0;              //!< move ends that match no input waypoint
+};
+
+//! Re-reads the input as the pipeline does (waypoints, thickness), takes the machine axes of each
+//! extruding move from the G-code words, and checks every `stride`-th move's end pose and sweep
+//! with the brute-force exact checker against the material printed before it.
+CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride = 1);
+
+}  // namespace maam::test
