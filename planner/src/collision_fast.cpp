@@ -394,7 +394,15 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
   const HeadShape& shape = impl_->model.head();
   Impl::Window w;
   impl_->any_within(to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
-  return head_penetration_mm(shape, to_part, w.beads, w.triangles);
+  // The depth search is costly: only beads FCL finds in contact take part in it.
+  Impl::Window touching;
+  touching.triangles = w.triangles;
+  for (const Bead* b : w.beads) {
+    Impl::Window one;
+    one.beads.push_back(b);
+    if (impl_->fcl_collides(false, to_part, one)) touching.beads.push_back(b);
+  }
+  return head_penetration_mm(shape, to_part, touching.beads, touching.triangles);
 }
 
 bool FastCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {

@@ -264,6 +264,18 @@ double signed_distance(const ConvexPolytope& poly, const Vec3& p) {
   return std::sqrt(best2);
 }
 
+double segment_plane_bound(const ConvexPolytope& poly, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  return golden_minimum(
+      [&](double t) {
+        const Vec3 x = a + t * d;
+        double g = -std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < poly.normals.size(); ++j) g = std::max(g, poly.normals[j].dot(x) - poly.offsets[j]);
+        return g;
+      },
+      -1e300);
+}
+
 double segment_signed_distance(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, double stop_below_mm) {
   // The plane bound max_j(n_j x - o_j) is below the distance everywhere and cheap: when its
   // minimum along the segment stays above the threshold, so does the distance.

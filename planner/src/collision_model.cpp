@@ -187,7 +187,10 @@ double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_
     const Vec3 a = local(bead->a_mm), b = local(bead->b_mm);
     const double r = bead->radius_mm;
     if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
-    depth = std::max(depth, r - segment_signed_distance(head.hull, a, b));
+    // The face-plane bound equals the signed distance wherever the bead's axis is inside the head,
+    // and is below it outside: exact for deep contact, an upper bound on the depth of shallow
+    // contact. It only ranks variants, and costs a fraction of the full search.
+    depth = std::max(depth, r - segment_plane_bound(head.hull, a, b));
   }
   for (const auto* t : triangles) {
     const Vec3 a = local((*t)[0]), b = local((*t)[1]), c = local((*t)[2]);

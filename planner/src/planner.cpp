@@ -226,13 +226,9 @@ class Planner {
     const Vec3 n = dirs[0];
     const int sa = model_.chain().singular_axis();
     // Least-penetrating candidate so far, the waypoint's own poses included.
-    double best_depth = std::numeric_limits<double>::infinity();
-    std::optional<CandidateNode> best;
-    auto consider = [&](const CandidateNode& node) {
-      const double depth = settings_.validity->penetration_mm(pose(w, node, tool));
-      if (depth < best_depth) best_depth = depth, best = node;
-    };
-    for (const CandidateNode& node : own) consider(node);
+    // Depths are costly and only matter when no variant is free: collected now, ranked at the end.
+    CandidateColumn colliding(own.begin(), own.end());
+    auto consider = [&](const CandidateNode& node) { colliding.push_back(node); };
     const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
     const Vec3 e2 = n.cross(e1);
     CandidateColumn drawn;
@@ -279,6 +275,12 @@ class Planner {
     if (!column.empty()) {
       ++summary.waypoints_freed;
       return;
+    }
+    double best_depth = std::numeric_limits<double>::infinity();
+    std::optional<CandidateNode> best;
+    for (const CandidateNode& node : colliding) {
+      const double depth = settings_.validity->penetration_mm(pose(w, node, tool));
+      if (depth < best_depth) best_depth = depth, best = node;
     }
     summary.unavoidable.push_back({l, w.id, best ? best_depth : 0.0, vs.skip_unavoidable || !best});
     if (vs.skip_unavoidable || !best) {

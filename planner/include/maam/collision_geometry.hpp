@@ -53,6 +53,9 @@ double signed_distance(const ConvexPolytope& poly, const Vec3& p);
 //! early once a value below it is found; when one is given, a result above it may be a lower bound.
 double segment_signed_distance(const ConvexPolytope& poly, const Vec3& a, const Vec3& b,
                                double stop_below_mm = -1e300);
+//! Smallest value along the segment of max_j(n_j . x - o_j): the signed distance where the
+//! segment is inside, a lower bound on it outside.
+double segment_plane_bound(const ConvexPolytope& poly, const Vec3& a, const Vec3& b);
 //! True when triangle abc and the polytope share a point.
 bool triangle_intersects(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, const Vec3& c);
 
