@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   app.add_option("--report", report, "plan report (JSON) to write");
   app.add_flag("--baseline", options.baseline_output, "write the comparison strategy instead of the plan");
   app.add_flag("--no-collision", no_collision, "plan without collision checking (the report says so)");
+  app.add_flag("--skip-unavoidable-collisions", options.skip_unavoidable_collisions,
+               "leave out (and report) waypoints no orientation variant frees, instead of printing the least-penetrating one");
   app.add_flag("--no-compare", no_compare, "skip planning the comparison strategy for the report");
   app.add_option("--up-axis", up_axis, "the model's up axis; y converts with y' = -z, z' = y")
       ->check(CLI::IsMember({"z", "y"}))
