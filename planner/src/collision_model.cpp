@@ -190,6 +190,7 @@ double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_
     // The face-plane bound equals the signed distance wherever the bead's axis is inside the head,
     // and is below it outside: exact for deep contact, an upper bound on the depth of shallow
     // contact. It only ranks variants, and costs a fraction of the full search.
+    if (segment_signed_distance(head.hull, a, b, r) > r) continue;  // not in contact
     depth = std::max(depth, r - segment_plane_bound(head.hull, a, b));
   }
   for (const auto* t : triangles) {
