@@ -5,3 +5,7 @@ target_link_libraries(maam-bench-plan PRIVATE maam::planner maam_warnings CLI11:
 
 add_executable(maam-bench-read read_bench.cpp)
 target_link_libraries(maam-bench-read PRIVATE maam::planner maam_warnings)
+
+add_executable(maam-bench-collision collision_bench.cpp ${PROJECT_SOURCE_DIR}/planner/cli/process_heap.cpp)
+target_include_directories(maam-bench-collision PRIVATE ${PROJECT_SOURCE_DIR}/planner/cli)
+target_link_libraries(maam-bench-collision PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

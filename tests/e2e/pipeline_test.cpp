@@ -83,6 +83,10 @@ TEST_F(DomePipeline, CollisionCheckingIsOnByDefaultAndReported) {
   EXPECT_NE(r.gcode.find("collision checking: on"), std::string::npos);
   const PipelineResult off = run_pipeline(options());
   EXPECT_NE(off.gcode.find("collision checking: off"), std::string::npos);
+  // Deterministic with collision checking too, whatever the thread count.
+  PipelineOptions one = o;
+  one.threads = 1;
+  EXPECT_EQ(run_pipeline(one).gcode, r.gcode);
 }
 
 }  // namespace
