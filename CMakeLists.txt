@@ -31,6 +31,8 @@ find_package(tinyobjloader REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fcl REQUIRED)
+find_package(Qhull REQUIRED)
 # The slicer plugin (proto/, plugin/) needs gRPC; the planner library does not.
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)

@@ -10,3 +10,7 @@ find_package(benchmark REQUIRED)
 add_executable(maam-bench-kernels kernels_bench.cpp)
 target_link_libraries(maam-bench-kernels PRIVATE maam::planner maam_warnings benchmark::benchmark)
 target_compile_definitions(maam-bench-kernels PRIVATE MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(maam-bench-collision collision_bench.cpp ${PROJECT_SOURCE_DIR}/planner/cli/process_heap.cpp)
+target_include_directories(maam-bench-collision PRIVATE ${PROJECT_SOURCE_DIR}/planner/cli)
+target_link_libraries(maam-bench-collision PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
