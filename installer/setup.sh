@@ -38,7 +38,7 @@ case "$mode" in
   build) ;;
   run)
     mkdir -p out
-    "$build_dir/maam-plan" --input "$build_dir/samples/dome/waypoint" --machine reference_platform_bc --no-collision \
+    "$build_dir/maam-plan" --input "$build_dir/samples/dome/waypoint" --machine reference_platform_bc \
       --output out/dome.gcode --report out/dome.report.json
     echo "setup: wrote out/dome.gcode and out/dome.report.json"
     ;;
