@@ -191,8 +191,15 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
     other = std::async(threads > 1 ? std::launch::async : std::launch::deferred, work);
   }
   StrategyOutput main_out = plan_write_verify(job, profile, main_settings, header);
+  // The pose check re-reads the written G-code once more; it runs while the comparison finishes.
+  auto pose_check = std::async(threads > 1 ? std::launch::async : std::launch::deferred, [&] {
+    nlohmann::ordered_json part;
+    add_pose_check(part, main_out.gcode, main_out.plan.trajectory, profile);
+    return part;
+  });
   std::optional<StrategyOutput> other_out;
   if (options.compare_baseline) other_out = other.get();
+  const nlohmann::ordered_json pose_check_part = pose_check.get();
 
   PipelineResult result;
   result.waypoints_read = job.waypoints_read;
@@ -325,7 +332,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                          {"verify", main_out.verify_s},
                          {"total", seconds_since(t_start)}};
 
-  add_pose_check(report, main_out.gcode, main_out.plan.trajectory, profile);  // profiles: FK round trip
+  report["pose_check"] = pose_check_part["pose_check"];  // the written poses against the plan (FK)
 
   result.gcode = std::move(main_out.gcode);
   result.executed = main_out.executed;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 #include <istream>
+#include <optional>
 #include <streambuf>
 
 #include "maam/gcode_executor.hpp"
@@ -42,15 +43,37 @@ PoseCheck check_written_poses(std::string_view gcode, const MachineTrajectory& t
       const TrajectoryPoint& point = path.points[k];
       const std::size_t index = check.waypoints++;
       const Vec3& p = point.waypoint.position_mm;
-      // Inside a path, a point whose words round to the previous move's is reached by that move:
-      // start there. A path's first point is always reached by a travel of its own (after a
-      // break it repeats the last point in another orientation).
-      const std::size_t first = (k > 0 && next > 0) ? next - 1 : next;
-      const std::size_t last = std::min(moves.size(), first + kSearchWindow);
-      for (std::size_t j = first; j < last; ++j) {
+      // Which written move reaches this point. Inside a path: the next move at the point, or the
+      // previous one when this point's words round to it (pick the closer of the two, so a
+      // neighbour a few micrometres away does not stand in for it). A path's first point: the
+      // closest move at the point before the print leaves it, the last of equals, since the moves
+      // before that (a retract after a break) may sit there in the previous orientation.
+      const auto within = [&](std::size_t j, const Vec3& q) {
+        return moves[j].tool == path.tool && (moves[j].tip_mm - q).norm() <= match_radius_mm;
+      };
+      const std::size_t last = std::min(moves.size(), next + kSearchWindow);
+      std::optional<std::size_t> pick;
+      if (k == 0) {
+        const Vec3* after = path.points.size() > 1 ? &path.points[1].waypoint.position_mm : nullptr;
+        for (std::size_t j = next; j < last; ++j) {
+          if (within(j, p)) {
+            // Closest wins; among equals the later (after a break: the new orientation).
+            if (!pick || (moves[j].tip_mm - p).norm() <= (moves[*pick].tip_mm - p).norm() + 1e-9) pick = j;
+          } else if (pick && (!after || within(j, *after))) {
+            break;  // the print (or a travel) left p
+          }
+        }
+      } else {
+        for (std::size_t j = next; j < last && !pick; ++j)
+          if (within(j, p)) pick = j;
+        if (next > 0 && within(next - 1, p) &&
+            (!pick || (moves[next - 1].tip_mm - p).norm() < (moves[*pick].tip_mm - p).norm()))
+          pick = next - 1;
+      }
+      if (pick) {
+        const std::size_t j = *pick;
         const MoveEnd& m = moves[j];
         const double error_mm = (m.tip_mm - p).norm();
-        if (m.tool != path.tool || error_mm > match_radius_mm) continue;
         ++check.matched;
         // atan2 of sine and cosine stays accurate for tiny angles, where acos loses digits.
         const Vec3 n = point.waypoint.orientation.normalized();
@@ -64,7 +87,6 @@ PoseCheck check_written_poses(std::string_view gcode, const MachineTrajectory& t
           check.worst_orientation_point = index;
         }
         next = j + 1;
-        break;
       }
     }
   }

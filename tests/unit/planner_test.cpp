@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
 #include "maam/feed.hpp"
+#include "maam/gcode_writer.hpp"
+#include "maam/pose_check.hpp"
+
+#include <sstream>
 #include "maam/planner.hpp"
 
 namespace maam {
@@ -103,6 +107,26 @@ TEST(Planner, KeepsTheSingularAxisContinuousAcrossToolpaths) {
   const double c_end = r.trajectory.paths[0].points.back().axes.rotary_rad[1];
   const double c_start = r.trajectory.paths[1].points.front().axes.rotary_rad[1];
   EXPECT_NEAR(std::abs(c_start - c_end), deg_to_rad(20), 1e-9);  // not 340 deg the long way round
+}
+
+TEST(Planner, WrittenPosesMatchThePlanAcrossBreaksAndCloseNeighbours) {
+  // A break resumes at the same waypoint in another orientation, and the path after it starts with
+  // two waypoints 8 um apart: the pose check must pair each point with its own move.
+  MachineProfile profile = reference_profile();
+  std::vector<Vec3> n{tilted(20, 0), tilted(20, 0), tilted(1, 40), tilted(20, 80), tilted(20, 80)};
+  PrintJob job = one_toolpath(n, 0.1);
+  auto& w = job.layers[0].toolpaths[0].waypoints;
+  w[3].position_mm = w[2].position_mm + Vec3(0.008, 0.0, 0.0);
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  settings.smoothing.iterations = 0;
+  const PlanResult r = plan(job, profile, settings);
+  ASSERT_FALSE(r.summary.breaks.empty());
+  std::ostringstream out;
+  write_gcode(out, r.trajectory, profile, {});
+  const PoseCheck c = check_written_poses(out.str(), r.trajectory, profile);
+  EXPECT_EQ(c.matched, c.waypoints);
+  EXPECT_LT(c.max_position_error_mm, 2e-3);
+  EXPECT_LT(c.max_orientation_error_deg, 0.01);
 }
 
 }  // namespace
