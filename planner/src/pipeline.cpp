@@ -14,6 +14,7 @@
 #include "maam/collision_model.hpp"
 #include "maam/error.hpp"
 #include "maam/gcode_writer.hpp"
+#include "maam/memory_streams.hpp"
 #include "maam/layer_thickness.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
@@ -37,34 +38,6 @@ struct StrategyOutput {
   double plan_s = 0, write_s = 0, verify_s = 0;
 };
 
-//! Output stream appending to a string reserved up front, so the text is neither regrown nor copied.
-class StringSink : public std::streambuf {
- public:
-  explicit StringSink(std::string& text) : text_(text) {}
-
- protected:
-  std::streamsize xsputn(const char* s, std::streamsize n) override {
-    text_.append(s, std::size_t(n));
-    return n;
-  }
-  int_type overflow(int_type c) override {
-    if (!traits_type::eq_int_type(c, traits_type::eof())) text_.push_back(traits_type::to_char_type(c));
-    return traits_type::not_eof(c);
-  }
-
- private:
-  std::string& text_;
-};
-
-//! Input stream over a string without copying it.
-class StringSource : public std::streambuf {
- public:
-  explicit StringSource(const std::string& text) {
-    char* begin = const_cast<char*>(text.data());  // read-only use: get area only
-    setg(begin, begin, begin + text.size());
-  }
-};
-
 StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile,
                                  const PlannerSettings& settings, const std::vector<std::string>& header) {
   StrategyOutput out;
@@ -81,7 +54,7 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   text.flush();
   out.write_s = seconds_since(t);
   t = Clock::now();
-  StringSource source(out.gcode);
+  ViewSource source(out.gcode);
   std::istream in(&source);
   out.executed = execute_gcode(in, profile);
   out.verify_s = seconds_since(t);
@@ -106,15 +79,7 @@ json execution_json(const ExecutionStats& e, const MachineProfile& profile) {
 
 }  // namespace
 
-PipelineResult run_pipeline(const PipelineOptions& options) {
-  const auto t_start = Clock::now();
-  if (is_toolpath_gcode_file(options.input)) return run_toolpath_gcode_pipeline(options);
-
-  auto t = Clock::now();
-  const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
-  const MachineProfile profile = load_machine_profile(profile_file);
-  const double profile_s = seconds_since(t);
-
+PlannerSettings planner_settings(const PipelineOptions& options, const MachineProfile& profile) {
   PlannerSettings settings = PlannerSettings::from_profile(profile);
   if (options.singular_angle_deg) {
     const double a = *options.singular_angle_deg;
@@ -129,6 +94,19 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                                                      v, profile.tip_speed_min_mm_s, profile.tip_speed_max_mm_s));
     settings.target_speed_mm_s = v;
   }
+  return settings;
+}
+
+PipelineResult run_pipeline(const PipelineOptions& options) {
+  const auto t_start = Clock::now();
+  if (is_toolpath_gcode_file(options.input)) return run_toolpath_gcode_pipeline(options);
+
+  auto t = Clock::now();
+  const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
+  const MachineProfile profile = load_machine_profile(profile_file);
+  const double profile_s = seconds_since(t);
+
+  PlannerSettings settings = planner_settings(options, profile);
 
   t = Clock::now();
   WaypointReaderOptions reader;

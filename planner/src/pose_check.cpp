@@ -8,18 +8,10 @@
 #include <streambuf>
 
 #include "maam/gcode_executor.hpp"
+#include "maam/memory_streams.hpp"
 
 namespace maam {
 namespace {
-
-//! Input stream over text it does not own, without copying it.
-class ViewSource : public std::streambuf {
- public:
-  explicit ViewSource(std::string_view text) {
-    char* begin = const_cast<char*>(text.data());  // read-only use: get area only
-    setg(begin, begin, begin + text.size());
-  }
-};
 
 // A travel between paths is a handful of moves (retract, lift, safe height, above, down);
 // a point further ahead than this has no move of its own.

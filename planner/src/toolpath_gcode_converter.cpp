@@ -477,14 +477,7 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
 PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
   const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
   const MachineProfile profile = load_machine_profile(profile_file);
-  PlannerSettings settings = PlannerSettings::from_profile(profile);
-  if (options.singular_angle_deg) {
-    const double a = *options.singular_angle_deg;
-    if (!(a > 0.0 && a < 45.0))
-      throw InputError("--singular-angle", fmt::format("{} deg is outside (0, 45); use a few degrees, e.g. 6", a));
-    settings.singular_angle_rad = deg_to_rad(a);
-  }
-  if (options.target_speed_mm_s) settings.target_speed_mm_s = *options.target_speed_mm_s;
+  PlannerSettings settings = planner_settings(options, profile);
   if (options.baseline_output) settings.strategy = Strategy::baseline;
   std::ifstream in(options.input, std::ios::binary);
   if (!in) throw InputError(options.input.string(), "cannot open the G-code file; check the path");

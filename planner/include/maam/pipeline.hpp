@@ -38,6 +38,9 @@ struct PipelineResult {
   std::size_t waypoints_read = 0;
 };
 
+//! The profile's planner settings with the options' overrides; InputError names a bad option.
+PlannerSettings planner_settings(const PipelineOptions& options, const MachineProfile& profile);
+
 //! Throws InputError for input or options it cannot use.
 PipelineResult run_pipeline(const PipelineOptions& options);
 
