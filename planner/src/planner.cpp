@@ -97,7 +97,7 @@ class MachineModel {
 class Planner {
  public:
   Planner(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings)
-      : job_(job), model_(profile), settings_(settings) {}
+      : job_(job), model_(profile), settings_(settings), machine_rotary_(settings.start_rotary_rad) {}
 
   PlanResult run() {
     result_.summary.collision.enabled = settings_.validity != nullptr;
@@ -443,7 +443,7 @@ class Planner {
   MachineModel model_;
   PlannerSettings settings_;
   PlanResult result_;
-  std::array<double, 2> machine_rotary_{0.0, 0.0};
+  std::array<double, 2> machine_rotary_;
   std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
   std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
   std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision

@@ -2,6 +2,7 @@
 // Runs ALGORITHM.md steps 1, 2, 4, 5 (and step 3 through the collision interfaces when given).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -30,6 +31,9 @@ struct PlannerSettings {
   double break_margin = 0.01;
   //! Baseline only: break between waypoints whose nozzle orientations differ by more than this.
   double baseline_break_angle_rad = deg_to_rad(15.0);
+  //! Where the rotary axes stand when the job starts (a G-code stream planned layer by layer
+  //! continues from the previous layer's end) [rad]; the winding is kept.
+  std::array<double, 2> start_rotary_rad{0.0, 0.0};
   const ValidityChecker* validity = nullptr;  //!< null: collision checking off
   const MotionValidator* motion = nullptr;
   //! Orientation variants for a waypoint whose own orientation collides (ALGORITHM.md step 3).
