@@ -1,6 +1,7 @@
 #include "maam/collision_fast.hpp"
 
 #include <embree3/rtcore.h>
+#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -18,7 +19,6 @@ namespace {
 
 constexpr unsigned kInvalid = RTC_INVALID_GEOMETRY_ID;
 constexpr float kQueryPad_mm = 1e-3f;  // Embree culls in float: search a little wider, test in double
-constexpr double kHitVerify_mm = 1e-3;  // a ray hit is moved this far into the bead before the proof
 constexpr int kRays = 32;
 
 //! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
@@ -27,10 +27,10 @@ struct BeadSpan {
   const Bead* first;
 };
 
-void bead_bounds(const RTCBoundsFunctionArguments* args) {
+void bead_box(const RTCBoundsFunctionArguments* args) {
   const Bead& b = static_cast<const BeadSpan*>(args->geometryUserPtr)->first[args->primID];
-  const Eigen::Vector3d lo = b.a_mm.cwiseMin(b.b_mm).array() - b.radius_mm;
-  const Eigen::Vector3d hi = b.a_mm.cwiseMax(b.b_mm).array() + b.radius_mm;
+  Vec3 lo, hi;
+  bead_bounds(b, lo, hi);
   RTCBounds* o = args->bounds_o;
   o->lower_x = std::nextafter(float(lo.x()), -1e30f), o->lower_y = std::nextafter(float(lo.y()), -1e30f);
   o->lower_z = std::nextafter(float(lo.z()), -1e30f);
@@ -39,6 +39,42 @@ void bead_bounds(const RTCBoundsFunctionArguments* args) {
 }
 void no_intersect(const RTCIntersectFunctionNArguments*) {}
 void no_occluded(const RTCOccludedFunctionNArguments*) {}
+
+//! A bead for FCL: the box of its rectangle thickened by the rounding, and capsules on the
+//! rectangle's edges (the mid-line alone when it has no width); together exactly the bead.
+bool fcl_bead_collides(const fcl::Convexd& head, const fcl::Transform3d& tf_head, const Bead& b,
+                       const fcl::CollisionRequestd& request) {
+  const double r = b.rounding_mm;
+  auto capsule = [&](const Vec3& p, const Vec3& q) {
+    const Vec3 d = q - p;
+    const double len = d.norm();
+    const fcl::Capsuled shape(r, len);
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = 0.5 * (p + q);
+    if (len > 0.0) tf.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), d / len).toRotationMatrix();
+    fcl::CollisionResultd result;
+    return fcl::collide(&head, tf_head, &shape, tf, request, result) > 0;
+  };
+  const double span = b.span_mm.norm();
+  if (!(span > 0.0)) return capsule(b.a_mm, b.b_mm);
+  const Vec3 d = b.b_mm - b.a_mm;
+  const double len = d.norm();
+  if (len > 0.0) {
+    const fcl::Boxd box(len, 2.0 * span, 2.0 * r);
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    const Vec3 x = d / len, y = b.span_mm / span;
+    tf.linear().col(0) = x;
+    tf.linear().col(1) = y;
+    tf.linear().col(2) = x.cross(y);
+    tf.translation() = 0.5 * (b.a_mm + b.b_mm);
+    fcl::CollisionResultd result;
+    if (fcl::collide(&head, tf_head, &box, tf, request, result) > 0) return true;
+  }
+  const auto c = core_corners(b);
+  for (std::size_t k = 0; k < 4; ++k)
+    if (capsule(c[k], c[(k + 1) % 4])) return true;
+  return false;
+}
 
 std::shared_ptr<fcl::Convexd> to_fcl(const ConvexPolytope& poly) {
   auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(poly.vertices.begin(), poly.vertices.end());
@@ -88,18 +124,19 @@ struct FastCollisionChecker::Impl {
       const std::size_t first = layer_offset[l], count = layer_offset[l + 1] - first;
       if (count == 0) continue;
       RTCScene scene = rtcNewScene(device);
-      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_ROUND_LINEAR_CURVE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                                            4 * sizeof(float), 2 * count));
-      auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT,
-                                                                   sizeof(unsigned), count));
+      // Rays meet each bead's rectangle, two triangles inside the bead: a hit lies in material.
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), 4 * count));
+      auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(unsigned), 2 * count));
       for (std::size_t k = 0; k < count; ++k) {
-        const Bead& b = beads[first + k];
-        const float r = float(b.radius_mm);
-        float* p = v + 8 * k;
-        p[0] = float(b.a_mm.x()), p[1] = float(b.a_mm.y()), p[2] = float(b.a_mm.z()), p[3] = r;
-        p[4] = float(b.b_mm.x()), p[5] = float(b.b_mm.y()), p[6] = float(b.b_mm.z()), p[7] = r;
-        index[k] = unsigned(2 * k);
+        const auto corners = core_corners(beads[first + k]);
+        for (std::size_t c = 0; c < 4; ++c)
+          for (int x = 0; x < 3; ++x) v[12 * k + 3 * c + std::size_t(x)] = float(corners[c][x]);
+        const unsigned base = unsigned(4 * k);
+        const unsigned tri[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
+        std::copy(tri, tri + 6, index + 6 * k);
       }
       rtcSetGeometryIntersectFilterFunction(g, &Impl::printed_only);
       rtcCommitGeometry(g);
@@ -121,7 +158,7 @@ struct FastCollisionChecker::Impl {
       RTCGeometry u = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
       rtcSetGeometryUserPrimitiveCount(u, unsigned(count));
       rtcSetGeometryUserData(u, &spans[l]);
-      rtcSetGeometryBoundsFunction(u, &bead_bounds, nullptr);
+      rtcSetGeometryBoundsFunction(u, &bead_box, nullptr);
       rtcSetGeometryIntersectFunction(u, &no_intersect);
       rtcSetGeometryOccludedFunction(u, &no_occluded);
       rtcCommitGeometry(u);
@@ -214,7 +251,7 @@ struct FastCollisionChecker::Impl {
       if (args->valid[i] != -1) continue;
       const unsigned layer = RTCHitN_instID(args->hit, args->N, i, 0);
       const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-      if (ctx->self->bead(layer, prim).order > ctx->limit) args->valid[i] = 0;
+      if (ctx->self->bead(layer, prim / 2).order > ctx->limit) args->valid[i] = 0;
     }
   }
 
@@ -228,7 +265,7 @@ struct FastCollisionChecker::Impl {
     if (layer != kInvalid) {
       b = &q->self->bead(layer, args->primID);
       if (b->order > q->limit) return false;
-      d = (closest_point_on_segment(q->centre, b->a_mm, b->b_mm) - q->centre).norm() - b->radius_mm;
+      d = bead_distance(*b, q->centre);
     } else {
       t = &q->self->model.platform()[args->primID];
       d = (closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm();
@@ -288,11 +325,10 @@ struct FastCollisionChecker::Impl {
       const Vec3 x = origin + (double(rh.ray.tfar) / len) * dir;
       Vec3 inside;
       if (rh.hit.instID[0] != kInvalid) {
-        const Bead& b = bead(rh.hit.instID[0], rh.hit.primID);
-        const Vec3 y = closest_point_on_segment(x, b.a_mm, b.b_mm);
-        const double dist = (x - y).norm();
-        inside = dist > kHitVerify_mm ? x + (y - x) * (kHitVerify_mm / dist) : y;
-        if ((inside - y).norm() >= b.radius_mm) continue;
+        // The hit, moved onto the rectangle in double precision, lies inside the bead.
+        const Bead& b = bead(rh.hit.instID[0], rh.hit.primID / 2);
+        inside = closest_point_on_core(b, x);
+        if ((inside - x).norm() > 1e-2 || !(b.rounding_mm > 0.0)) continue;
       } else {
         const auto& t = model.platform()[rh.hit.primID];
         inside = closest_point_on_triangle(x, t[0], t[1], t[2]);
@@ -314,15 +350,8 @@ struct FastCollisionChecker::Impl {
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     const HeadShape& shape = swept ? model.swept_head() : model.head();
     for (const Bead* b : w.beads) {
-      if (bead_separated(shape, to_head * b->a_mm, to_head * b->b_mm, b->radius_mm)) continue;
-      const Vec3 d = b->b_mm - b->a_mm;
-      const double len = d.norm();
-      fcl::Capsuled capsule(b->radius_mm, len);
-      fcl::Transform3d tf = fcl::Transform3d::Identity();
-      tf.translation() = 0.5 * (b->a_mm + b->b_mm);
-      if (len > 0.0) tf.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), d / len).toRotationMatrix();
-      fcl::CollisionResultd result;
-      if (fcl::collide(&head, tf_head, &capsule, tf, request, result) > 0) return true;
+      if (bead_separated(shape, placed(*b, to_head))) continue;
+      if (fcl_bead_collides(head, tf_head, *b, request)) return true;
     }
     if (w.triangles.empty()) return false;
     // FCL has no convex-triangle pair; a small mesh of the window's triangles has one.

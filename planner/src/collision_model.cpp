@@ -39,11 +39,7 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
         const Waypoint& w = path.waypoints[i];
         if (!found) first = w.id, found = true;
         if (i == 0) continue;
-        const Waypoint& v = path.waypoints[i - 1];
-        Bead bead;
-        bead.a_mm = v.position_mm - v.orientation.normalized() * (0.5 * v.thickness_mm);
-        bead.b_mm = w.position_mm - w.orientation.normalized() * (0.5 * w.thickness_mm);
-        bead.radius_mm = 0.5 * std::max({v.width_mm, w.width_mm, v.thickness_mm, w.thickness_mm});
+        Bead bead = make_bead(path.waypoints[i - 1], w);
         bead.order = w.id;
         bead.layer = std::uint32_t(l);
         beads_.push_back(bead);
@@ -129,14 +125,38 @@ struct Local {
   Vec3 operator()(const Vec3& p) const { return to_head * p; }
 };
 
-bool bead_near(const HeadShape& head, const Vec3& a, const Vec3& b, double r) {
-  return (closest_point_on_segment(head.centre_mm, a, b) - head.centre_mm).norm() <= head.bounding_radius_mm + r;
+bool bead_near(const HeadShape& head, const Bead& local) {
+  return bead_distance(local, head.centre_mm) <= head.bounding_radius_mm;
 }
 
-bool beyond_a_face(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, double r) {
-  for (std::size_t j = 0; j < poly.normals.size(); ++j)
-    if (poly.normals[j].dot(a) - poly.offsets[j] > r && poly.normals[j].dot(b) - poly.offsets[j] > r) return true;
+bool beyond_a_face(const ConvexPolytope& poly, const Bead& local) {
+  const auto corners = core_corners(local);
+  for (std::size_t j = 0; j < poly.normals.size(); ++j) {
+    const Vec3& n = poly.normals[j];
+    const double o = poly.offsets[j] + local.rounding_mm;
+    if (n.dot(corners[0]) > o && n.dot(corners[1]) > o && n.dot(corners[2]) > o && n.dot(corners[3]) > o) return true;
+  }
   return false;
+}
+
+//! Whether the polytope meets the box of the rectangle thickened by the rounding on both sides.
+bool slab_intersects(const ConvexPolytope& poly, const Bead& local) {
+  const Vec3 d = local.b_mm - local.a_mm;
+  const Vec3 m = d.cross(local.span_mm);
+  if (m.squaredNorm() <= 0.0) return false;  // no area: the edge capsules are the whole bead
+  const Vec3 h = m.normalized() * local.rounding_mm;
+  const auto c = core_corners(local);
+  const std::array<Vec3, 8> v{c[0] - h, c[1] - h, c[2] - h, c[3] - h, c[0] + h, c[1] + h, c[2] + h, c[3] + h};
+  static constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  for (const auto& f : kFaces) {
+    const Vec3 &p0 = v[std::size_t(f[0])], &p1 = v[std::size_t(f[1])], &p2 = v[std::size_t(f[2])], &p3 = v[std::size_t(f[3])];
+    if (triangle_intersects(poly, p0, p1, p2) || triangle_intersects(poly, p0, p2, p3)) return true;
+  }
+  // No face meets the polytope: they are apart, or the polytope lies wholly inside the box.
+  const Vec3 x = poly.vertices.front() - local.a_mm;
+  const double ss = local.span_mm.squaredNorm();
+  const double s = x.dot(d) / d.squaredNorm(), t = x.dot(local.span_mm) / ss, w = x.dot(h) / h.squaredNorm();
+  return s >= 0.0 && s <= 1.0 && std::abs(t) <= 1.0 && std::abs(w) <= 1.0;
 }
 
 bool triangle_near(const HeadShape& head, const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -158,18 +178,27 @@ double triangle_depth(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, 
 
 }  // namespace
 
-bool bead_separated(const HeadShape& head, const Vec3& a, const Vec3& b, double r) {
-  return !bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r);
+bool bead_separated(const HeadShape& head, const Bead& local) {
+  return !bead_near(head, local) || beyond_a_face(head.hull, local);
+}
+
+bool bead_intersects(const ConvexPolytope& poly, const Bead& local) {
+  // The points within r of a rectangle: the rectangle thickened by r, and capsules of radius r on
+  // its edges (on the mid-line alone when the rectangle has no width).
+  const double r = local.rounding_mm;
+  if (local.span_mm.squaredNorm() <= 0.0) return segment_signed_distance(poly, local.a_mm, local.b_mm, r) <= r;
+  const auto c = core_corners(local);
+  for (std::size_t k = 0; k < 4; ++k)
+    if (segment_signed_distance(poly, c[k], c[(k + 1) % 4], r) <= r) return true;
+  return slab_intersects(poly, local);
 }
 
 bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part, const std::vector<const Bead*>& beads,
                    const std::vector<const std::array<Vec3, 3>*>& triangles) {
   const Local local(head_to_part);
   for (const Bead* bead : beads) {
-    const Vec3 a = local(bead->a_mm), b = local(bead->b_mm);
-    const double r = bead->radius_mm;
-    if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
-    if (segment_signed_distance(head.hull, a, b, r) <= r) return true;
+    const Bead b = placed(*bead, local.to_head);
+    if (!bead_separated(head, b) && bead_intersects(head.hull, b)) return true;
   }
   for (const auto* t : triangles) {
     const Vec3 a = local((*t)[0]), b = local((*t)[1]), c = local((*t)[2]);
@@ -184,14 +213,17 @@ double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_
   const Local local(head_to_part);
   double depth = 0.0;
   for (const Bead* bead : beads) {
-    const Vec3 a = local(bead->a_mm), b = local(bead->b_mm);
-    const double r = bead->radius_mm;
-    if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
-    // The face-plane bound equals the signed distance wherever the bead's axis is inside the head,
-    // and is below it outside: exact for deep contact, an upper bound on the depth of shallow
-    // contact. It only ranks variants, and costs a fraction of the full search.
-    if (segment_signed_distance(head.hull, a, b, r) > r) continue;  // not in contact
-    depth = std::max(depth, r - segment_plane_bound(head.hull, a, b));
+    const Bead b = placed(*bead, local.to_head);
+    if (bead_separated(head, b) || !bead_intersects(head.hull, b)) continue;
+    // The face-plane bound equals the signed distance wherever the line is inside the head, and is
+    // below it outside: exact for deep contact, an upper bound on the depth of shallow contact.
+    // Taken on the rectangle's mid-line and long edges, it only ranks variants.
+    double lowest = segment_plane_bound(head.hull, b.a_mm, b.b_mm);
+    if (b.span_mm.squaredNorm() > 0.0) {
+      lowest = std::min(lowest, segment_plane_bound(head.hull, b.a_mm + b.span_mm, b.b_mm + b.span_mm));
+      lowest = std::min(lowest, segment_plane_bound(head.hull, b.a_mm - b.span_mm, b.b_mm - b.span_mm));
+    }
+    depth = std::max({depth, b.rounding_mm - lowest, 1e-6});
   }
   for (const auto* t : triangles) {
     const Vec3 a = local((*t)[0]), b = local((*t)[1]), c = local((*t)[2]);

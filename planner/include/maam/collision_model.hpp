@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "maam/bead.hpp"
 #include "maam/collision.hpp"
 #include "maam/collision_geometry.hpp"
 #include "maam/machine_profile.hpp"
@@ -15,16 +16,6 @@
 #include "maam/waypoint.hpp"
 
 namespace maam {
-
-//! A printed bead between two consecutive waypoints: a capsule around the line through the bead
-//! centres (p - n T / 2), radius half the larger of width and thickness.
-struct Bead {
-  Vec3 a_mm = Vec3::Zero();
-  Vec3 b_mm = Vec3::Zero();
-  double radius_mm = 0.0;
-  std::size_t order = 0;                  //!< id of the waypoint the bead ends at
-  std::uint32_t layer = 0;
-};
 
 struct CollisionSettings {
   //! Edge sub-steps are spaced so no head point moves more than twice this between two; each is
@@ -91,9 +82,12 @@ struct CollisionMeshes {
 };
 CollisionMeshes load_collision_meshes(const MachineProfile& profile);
 
-//! True when a face plane of the head separates the bead (given in the head frame): a cheap proof
-//! of freedom that spares the exact test.
-bool bead_separated(const HeadShape& head, const Vec3& a_head, const Vec3& b_head, double radius_mm);
+//! True when the head's bounding sphere or a face plane of the head separates the bead (given in
+//! the head frame): a cheap proof of freedom that spares the exact test.
+bool bead_separated(const HeadShape& head, const Bead& local);
+
+//! Exact: whether the polytope and the bead share a point.
+bool bead_intersects(const ConvexPolytope& poly, const Bead& local);
 
 //! Exact test of one placed head against given obstacles (head frame -> part frame transform).
 bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part, const std::vector<const Bead*>& beads,

@@ -1,0 +1,112 @@
+// The bead model: an obround cross-section of the waypoints' width and thickness whose top runs
+// through the nozzle tips, and its exact distance and intersection tests against sampled beads.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "maam/bead.hpp"
+#include "maam/collision_geometry.hpp"
+#include "maam/collision_model.hpp"
+
+namespace maam {
+namespace {
+
+Waypoint waypoint(const Vec3& p, const Vec3& n, double thickness, double width) {
+  Waypoint w;
+  w.position_mm = p;
+  w.orientation = n;
+  w.thickness_mm = thickness;
+  w.width_mm = width;
+  return w;
+}
+
+//! Points of the bead: the rectangle's grid, each moved by a sampled offset within the rounding.
+std::vector<Vec3> sample(const Bead& b, int n) {
+  std::vector<Vec3> out;
+  const Vec3 d = b.b_mm - b.a_mm;
+  Vec3 m = d.cross(b.span_mm);
+  if (m.squaredNorm() <= 0.0) m = d.unitOrthogonal();
+  m.normalize();
+  const Vec3 u = d.normalized();
+  const Vec3 v = m.cross(u);
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      const Vec3 c = b.a_mm + d * (double(i) / n) + b.span_mm * (2.0 * double(j) / n - 1.0);
+      for (int k = 0; k < 12; ++k) {
+        const double phi = 2.0 * kPi * k / 12;
+        for (const Vec3& dir : {Vec3(std::cos(phi) * m + std::sin(phi) * v), Vec3(std::cos(phi) * m + std::sin(phi) * u)})
+          out.push_back(c + dir * b.rounding_mm);
+      }
+      out.push_back(c);
+    }
+  return out;
+}
+
+TEST(Bead, WideBeadTopRunsThroughTheTipsAndSpansItsWidthAndThickness) {
+  const Bead b = make_bead(waypoint({0, 0, 1.0}, {0, 0, 1}, 0.3, 0.8), waypoint({10, 0, 1.0}, {0, 0, 1}, 0.3, 0.8));
+  EXPECT_NEAR(b.rounding_mm, 0.15, 1e-12);
+  EXPECT_NEAR(b.span_mm.norm(), 0.25, 1e-12);
+  EXPECT_NEAR(std::abs(b.span_mm.y()), 0.25, 1e-12);  // across the path
+  // Highest point on the tips, lowest one thickness down, half the width to each side.
+  EXPECT_NEAR(bead_distance(b, {5, 0, 1.0}), 0.0, 1e-12);
+  EXPECT_NEAR(bead_distance(b, {5, 0, 0.7}), 0.0, 1e-12);
+  EXPECT_NEAR(bead_distance(b, {5, 0.4, 0.85}), 0.0, 1e-12);
+  EXPECT_NEAR(bead_distance(b, {5, 0, 1.5}), 0.5, 1e-12);
+  EXPECT_LT(bead_distance(b, {5, 0, 0.85}), -0.149);
+  // The ends reach a half span past the waypoints so a turn's outer corner is covered.
+  EXPECT_NEAR(bead_distance(b, {10.25, 0, 0.85}), -0.15, 1e-12);
+  Vec3 lo, hi;
+  bead_bounds(b, lo, hi);
+  EXPECT_NEAR(hi.z(), 1.0, 1e-12);
+  EXPECT_NEAR(lo.z(), 0.7, 1e-12);
+  EXPECT_NEAR(hi.y(), 0.4, 1e-12);
+}
+
+TEST(Bead, ThickBeadSpansAlongTheNozzleAxisAndAThinEndKeepsItBelowItsTip) {
+  const Bead thick = make_bead(waypoint({0, 0, 0}, {0, 0, 1}, 1.5, 0.7), waypoint({1, 0, 0}, {0, 0, 1}, 1.5, 0.7));
+  EXPECT_NEAR(thick.rounding_mm, 0.35, 1e-12);
+  EXPECT_NEAR(std::abs(thick.span_mm.z()), 0.4, 1e-12);
+  EXPECT_NEAR(bead_distance(thick, {0.5, 0, 0}), 0.0, 1e-12);
+  EXPECT_NEAR(bead_distance(thick, {0.5, 0, -1.5}), 0.0, 1e-12);
+  EXPECT_NEAR(bead_distance(thick, {0.5, 0.35, -0.75}), 0.0, 1e-12);
+  // One end thin: the top still runs through both tips.
+  const Bead mixed = make_bead(waypoint({0, 0, 0}, {0, 0, 1}, 1.5, 0.7), waypoint({1, 0, 0}, {0, 0, 1}, 0.1, 0.7));
+  Vec3 lo, hi;
+  bead_bounds(mixed, lo, hi);
+  EXPECT_NEAR(hi.z(), 0.0, 1e-12);
+}
+
+TEST(Bead, DistanceAndIntersectionAgreeWithSampledBeads) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : -1.0, i & 2 ? 0.6 : -0.6, i & 4 ? 0.8 : -0.8);
+  pts.emplace_back(0.0, 0.0, 1.4);
+  const ConvexPolytope poly = convex_hull(pts);
+  int hits = 0, misses = 0;
+  for (int c = 0; c < 300; ++c) {
+    const Vec3 p(1.6 * u(rng), 1.6 * u(rng), 1.6 * u(rng));
+    const Vec3 q = p + Vec3(u(rng), u(rng), u(rng)) * 1.5;
+    const Vec3 n = Vec3(u(rng), u(rng), u(rng) + 1.5).normalized();
+    const Bead b = make_bead(waypoint(p, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7), waypoint(q, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7));
+    const std::vector<Vec3> points = sample(b, 8);
+    double nearest = 1e9;
+    for (const Vec3& x : points) {
+      nearest = std::min(nearest, signed_distance(poly, x));
+      ASSERT_LE(bead_distance(b, x), 1e-9);  // every sample lies in the bead
+    }
+    const bool meets = bead_intersects(poly, b);
+    if (nearest < 0.0) {
+      EXPECT_TRUE(meets) << "case " << c;  // a sampled point inside: they meet
+    }
+    if (meets) {
+      EXPECT_LT(nearest, 0.25) << "case " << c;  // and a meeting lies within the sample spacing
+    }
+    (meets ? hits : misses)++;
+  }
+  EXPECT_GT(hits, 30);
+  EXPECT_GT(misses, 30);
+}
+
+}  // namespace
+}  // namespace maam
