@@ -21,11 +21,19 @@ Obstacles everything_before(const CollisionModel& model, std::size_t order_limit
   return o;
 }
 
+std::vector<const std::array<Vec3, 3>*> frame_parts(const CollisionModel& model) {
+  std::vector<const std::array<Vec3, 3>*> out;
+  for (const auto& t : model.frame_parts()) out.push_back(&t);
+  return out;
+}
+
 }  // namespace
 
 bool ExactCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
   const Obstacles o = everything_before(model_, order_limit);
-  return !head_collides(swept ? model_.swept_head() : model_.head(), model_.head_to_part(q, tool), o.beads, o.triangles);
+  const HeadShape& head = swept ? model_.swept_head() : model_.head();
+  return !head_collides(head, model_.head_to_part(q, tool), o.beads, o.triangles) &&
+         !head_collides(head, model_.head_to_machine(q, tool), {}, frame_parts(model_));
 }
 
 bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
@@ -34,7 +42,9 @@ bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
 
 double ExactCollisionChecker::penetration_mm(const CandidatePose& pose) const {
   const Obstacles o = everything_before(model_, pose.waypoint->id);
-  return head_penetration_mm(model_.head(), model_.head_to_part(pose.axes, pose.tool), o.beads, o.triangles);
+  return std::max(head_penetration_mm(model_.head(), model_.head_to_part(pose.axes, pose.tool), o.beads, o.triangles),
+                  head_penetration_mm(model_.head(), model_.head_to_machine(pose.axes, pose.tool), {},
+                                      frame_parts(model_)));
 }
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {

@@ -182,6 +182,16 @@ struct FastCollisionChecker::Impl {
     rtcCommitScene(top_points);
     check("building the obstacle scenes");
 
+    if (!model.frame_parts().empty()) {
+      frame_mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      frame_mesh->beginModel(int(model.frame_parts().size()), int(3 * model.frame_parts().size()));
+      frame_lo = frame_hi = model.frame_parts().front()[0];
+      for (const auto& t : model.frame_parts()) {
+        frame_mesh->addTriangle(t[0], t[1], t[2]);
+        for (const Vec3& p : t) frame_lo = frame_lo.cwiseMin(p), frame_hi = frame_hi.cwiseMax(p);
+      }
+      frame_mesh->endModel();
+    }
     head_fcl = to_fcl(model.head().hull);
     swept_fcl = to_fcl(model.swept_head().hull);
     for (const HeadShape* shape : {&model.head(), &model.swept_head()}) {
@@ -363,8 +373,34 @@ struct FastCollisionChecker::Impl {
     return fcl::collide(&head, tf_head, &mesh, fcl::Transform3d::Identity(), request, result) > 0;
   }
 
+  //! Whether the sphere misses the box around the parts fixed in the frame (machine frame).
+  bool frame_clear(const Vec3& centre_machine, double radius) const {
+    if (!frame_mesh) return true;
+    const Vec3 nearest = centre_machine.cwiseMax(frame_lo).cwiseMin(frame_hi);
+    return (nearest - centre_machine).norm() > radius;
+  }
+
+  //! The parts fixed in the frame are few and static: a sphere against their box first, FCL on
+  //! their BVH after.
+  bool frame_free(const AxisConfig& q, int tool, bool swept) const {
+    if (!frame_mesh) return true;
+    const HeadShape& shape = swept ? model.swept_head() : model.head();
+    const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
+    if (frame_clear(to_machine * shape.centre_mm, shape.bounding_radius_mm)) return true;
+    ++stats.passed_exact;
+    const fcl::Convexd& head = swept ? *swept_fcl : *head_fcl;
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    if (fcl::collide(&head, fcl::Transform3d(to_machine.matrix()), frame_mesh.get(), fcl::Transform3d::Identity(),
+                     request, result) == 0)
+      return true;
+    ++stats.confirmed_colliding;
+    return false;
+  }
+
   bool pose_free(const AxisConfig& q, int tool, std::size_t limit, bool swept) const {
     ++stats.pose_checks;
+    if (!frame_free(q, tool, swept)) return false;
     activate(limit);
     const HeadShape& shape = swept ? model.swept_head() : model.head();
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
@@ -398,6 +434,8 @@ struct FastCollisionChecker::Impl {
   std::vector<BeadSpan> spans;
   std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
   std::shared_ptr<fcl::Convexd> head_fcl, swept_fcl;
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> frame_mesh;  //!< null without parts fixed in the frame
+  Vec3 frame_lo = Vec3::Zero(), frame_hi = Vec3::Zero();
   std::vector<Vec3> head_rays, swept_rays;  //!< ray ends in the head frame
   mutable std::size_t active_layer = kNone;
   mutable CollisionStats stats;
@@ -431,7 +469,13 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
     one.beads.push_back(b);
     if (impl_->fcl_collides(false, to_part, one)) touching.beads.push_back(b);
   }
-  return head_penetration_mm(shape, to_part, touching.beads, touching.triangles);
+  double depth = head_penetration_mm(shape, to_part, touching.beads, touching.triangles);
+  if (!impl_->frame_free(pose.axes, pose.tool, false)) {
+    std::vector<const std::array<Vec3, 3>*> frame;
+    for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
+    depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame));
+  }
+  return depth;
 }
 
 bool FastCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
@@ -449,7 +493,8 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   const HeadShape& shape = model.swept_head();
   const double d = model.motion_bound_mm(from.axes, b, to.tool);
   m.activate(limit);
-  if (!m.any_within(model.head_to_part(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d, limit,
+  if (m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d) &&
+      !m.any_within(model.head_to_part(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d, limit,
                     nullptr)) {
     ++m.stats.edges_free_early;
     return true;

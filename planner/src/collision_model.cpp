@@ -49,12 +49,27 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
   }
   std::stable_sort(beads_.begin(), beads_.end(), [](const Bead& a, const Bead& b) { return a.order < b.order; });
 
-  // The platform rides on the table with the part: fixed in the part frame.
-  platform_.reserve(platform_mesh.triangles.size());
-  for (const auto& t : platform_mesh.triangles) {
+  add_table_mesh(platform_mesh);
+}
+
+CollisionModel::CollisionModel(const MachineProfile& profile, const CollisionMeshes& meshes, const PrintJob& job,
+                               const CollisionSettings& settings)
+    : CollisionModel(profile, meshes.head, meshes.platform, job, settings) {
+  for (const TriangleMesh& part : meshes.table_parts) add_table_mesh(part);
+  for (const TriangleMesh& part : meshes.frame_parts)
+    for (const auto& t : part.triangles) {
+      std::array<Vec3, 3> tri;
+      for (std::size_t k = 0; k < 3; ++k) tri[k] = part.vertices[t[k]].cast<double>();
+      frame_.push_back(tri);
+    }
+}
+
+void CollisionModel::add_table_mesh(const TriangleMesh& mesh) {
+  // The platform and what is clamped to it ride on the table with the part: fixed in the part frame.
+  platform_.reserve(platform_.size() + mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
     std::array<Vec3, 3> tri;
-    for (int k = 0; k < 3; ++k)
-      tri[std::size_t(k)] = platform_mesh.vertices[t[std::size_t(k)]].cast<double>() - profile.part_origin_mm;
+    for (std::size_t k = 0; k < 3; ++k) tri[k] = mesh.vertices[t[k]].cast<double>() - profile_.part_origin_mm;
     platform_.push_back(tri);
   }
 }
@@ -65,9 +80,13 @@ std::uint32_t CollisionModel::layer_of(std::size_t id) const {
 }
 
 Eigen::Isometry3d CollisionModel::head_to_part(const AxisConfig& q, int tool) const {
+  return chain_.part_to_machine(q.rotary_rad).inverse(Eigen::Isometry) * head_to_machine(q, tool);
+}
+
+Eigen::Isometry3d CollisionModel::head_to_machine(const AxisConfig& q, int tool) const {
   Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();
   tip.translate(profile_.tools[std::size_t(tool)].offset_mm);
-  return chain_.part_to_machine(q.rotary_rad).inverse(Eigen::Isometry) * chain_.head_to_machine(q) * tip;
+  return chain_.head_to_machine(q) * tip;
 }
 
 AxisConfig CollisionModel::unwrap_to(const AxisConfig& from, const AxisConfig& to) const {
@@ -112,7 +131,9 @@ CollisionMeshes load_collision_meshes(const MachineProfile& profile) {
   if (profile.platform_mesh.empty())
     throw InputError(profile.source.string() + ": platform.mesh",
                      "collision checking needs the platform mesh; add it or plan with --no-collision");
-  CollisionMeshes m{load_obj(profile.head_mesh), load_obj(profile.platform_mesh)};
+  CollisionMeshes m{load_obj(profile.head_mesh), load_obj(profile.platform_mesh), {}, {}};
+  for (const MachineProfile::Part& part : profile.machine_parts)
+    (part.on_table ? m.table_parts : m.frame_parts).push_back(load_obj(part.mesh));
   return m;
 }
 

@@ -679,7 +679,7 @@ MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std
   m.source = absolute_file;
   attempt([&] {
     root.only_keys({"schema_version", "name", "description", "kinematics", "tools", "support_tool", "planner",
-                    "extrusion", "platform", "head", "gcode", "travel"});
+                    "extrusion", "platform", "head", "machine_parts", "gcode", "travel"});
   });
   attempt([&] {
     const int version = root["schema_version"].integer(0, std::numeric_limits<int>::max());
@@ -707,6 +707,23 @@ MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std
     head.only_keys({"mesh"});
     m.head_mesh = read_mesh(head["mesh"], folder);
   });
+  const Field parts = root["machine_parts"];
+  if (parts.present())
+    attempt([&] {
+      for (const Field& part : parts.elements(0, SIZE_MAX, "machine parts")) {
+        part.only_keys({"name", "mesh", "rides_with"});
+        MachineProfile::Part out;
+        out.name = part["name"].string();
+        const std::string rides = part["rides_with"].string();
+        if (rides != "table" && rides != "frame")
+          part["rides_with"].fail("unknown value \"" + rides +
+                                  "\"; write \"table\" (the part moves with the platform, like a clamp) or "
+                                  "\"frame\" (it stays fixed in the machine frame)");
+        out.on_table = rides == "table";
+        out.mesh = read_mesh(part["mesh"], folder);
+        m.machine_parts.push_back(std::move(out));
+      }
+    });
 
   const bool gcode_ok = attempt([&] { read_gcode(root["gcode"], m); });
   if (kinematics_ok) attempt([&] { read_travel(root["travel"], m); });

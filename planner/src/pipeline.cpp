@@ -152,7 +152,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   std::unique_ptr<FastCollisionChecker> checker;
   if (options.collision && !options.baseline_output) {
     const CollisionMeshes meshes = load_collision_meshes(profile);
-    collision_model = std::make_unique<CollisionModel>(profile, meshes.head, meshes.platform, job);
+    collision_model = std::make_unique<CollisionModel>(profile, meshes, job);
     checker = std::make_unique<FastCollisionChecker>(*collision_model);
     main_settings.validity = checker.get();
     main_settings.motion = checker.get();

@@ -1,6 +1,8 @@
 #include "maam/planner.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -402,7 +404,13 @@ class Planner {
           r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
           if (!settings_.validity->is_valid({&prev.waypoint, r, tool}) ||
               (settings_.motion && !settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool})))
+          {
             ++result_.summary.collision.colliding_edges_printed;
+            if (std::getenv("MAAM_DEBUG_BREAK"))
+              std::fprintf(stderr, "break at %zu->%zu len %.3f prev rot %.4f %.4f  q rot %.4f %.4f  pose_free %d\n", prev.waypoint.id, w.id, length,
+                           prev.axes.rotary_rad[0], prev.axes.rotary_rad[1], q.rotary_rad[0], q.rotary_rad[1],
+                           int(settings_.validity->is_valid({&prev.waypoint, r, tool})));
+          }
         }
         AxisConfig resume;
         resume.rotary_rad = r_resume;

@@ -51,6 +51,9 @@ std::string describe_profile(const MachineProfile& m) {
   line(fmt::format("platform: top z {:g} mm (part frame z {:g} mm), mesh {}", m.platform_top_z_mm,
                    m.platform_top_part_z_mm(), m.platform_mesh.string()));
   line(fmt::format("head: mesh {}", m.head_mesh.string()));
+  for (const MachineProfile::Part& part : m.machine_parts)
+    line(fmt::format("machine part {}: {}, mesh {}", part.name,
+                     part.on_table ? "rides with the table" : "fixed in the frame", part.mesh.string()));
   line(fmt::format("gcode: dialect {}, decimals X/Y/Z {}, rotary {}, E {}, {} start and {} end lines",
                    to_string(m.dialect), m.precision_linear, m.precision_rotary, m.precision_extrusion,
                    m.start_gcode.size(), m.end_gcode.size()));
@@ -160,6 +163,8 @@ std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
   const Eigen::Isometry3d head = chain.head_to_machine(q);
   const TriangleMesh platform_mesh = load_obj(m.platform_mesh);
   const TriangleMesh head_mesh = load_obj(m.head_mesh);
+  std::vector<std::pair<TriangleMesh, bool>> parts;
+  for (const MachineProfile::Part& part : m.machine_parts) parts.emplace_back(load_obj(part.mesh), part.on_table);
 
   const View views[] = {{"front (looking along +Y)", 0, 2, -Vec3::UnitY()}, {"side (looking along -X)", 1, 2, Vec3::UnitX()}};
   constexpr double kPanel = 420.0, kMargin = 30.0;
@@ -212,6 +217,7 @@ std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
     };
     add_mesh(platform_mesh, table, "#9fb7d0");
     add_mesh(head_mesh, head, "#f0b04a");
+    for (const auto& [mesh, on_table] : parts) add_mesh(mesh, on_table ? table : Eigen::Isometry3d::Identity(), "#b0b0b0");
     std::stable_sort(shapes.begin(), shapes.end(), [](const Shape& a, const Shape& b) { return a.depth < b.depth; });
 
     double min_r = std::numeric_limits<double>::infinity(), max_r = -min_r, min_u = min_r, max_u = -min_r;

@@ -41,7 +41,7 @@ CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::s
   thickness.max_mm = profile.thickness_max_mm;
   assign_layer_thickness(job, thickness, options.up_axis == UpAxis::y);
   const CollisionMeshes meshes = load_collision_meshes(profile);
-  const CollisionModel model(profile, meshes.head, meshes.platform, job);
+  const CollisionModel model(profile, meshes, job);
   const ExactCollisionChecker exact(model);
 
   std::vector<const Waypoint*> order;

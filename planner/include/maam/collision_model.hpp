@@ -38,16 +38,32 @@ struct CollisionStats {
   CollisionStats& operator+=(const CollisionStats& o);
 };
 
+//! The profile's head, platform and further machine parts; InputError names the profile field
+//! when one is missing.
+struct CollisionMeshes {
+  TriangleMesh head;
+  TriangleMesh platform;
+  std::vector<TriangleMesh> table_parts;  //!< ride with the part, like the platform
+  std::vector<TriangleMesh> frame_parts;  //!< fixed in the machine frame
+};
+CollisionMeshes load_collision_meshes(const MachineProfile& profile);
+
 class CollisionModel {
  public:
   //! `head_mesh`: tip at the origin, nozzle axis +z. `platform_mesh`: machine frame, zero pose.
   CollisionModel(const MachineProfile& profile, const TriangleMesh& head_mesh, const TriangleMesh& platform_mesh,
                  const PrintJob& job, const CollisionSettings& settings = {});
+  //! With the profile's further machine parts too.
+  CollisionModel(const MachineProfile& profile, const CollisionMeshes& meshes, const PrintJob& job,
+                 const CollisionSettings& settings = {});
 
   const HeadShape& head() const { return head_; }
   const HeadShape& swept_head() const { return swept_; }
   const std::vector<Bead>& beads() const { return beads_; }  //!< sorted by order
-  const std::vector<std::array<Vec3, 3>>& platform() const { return platform_; }  //!< part frame
+  //! Platform and table parts, part frame.
+  const std::vector<std::array<Vec3, 3>>& platform() const { return platform_; }
+  //! Machine parts fixed in the frame, machine frame.
+  const std::vector<std::array<Vec3, 3>>& frame_parts() const { return frame_; }
   const CollisionSettings& settings() const { return settings_; }
   std::size_t layer_count() const { return layer_first_id_.size(); }
   //! Layer of a waypoint id (print order).
@@ -55,6 +71,8 @@ class CollisionModel {
 
   //! The head's frame (tip at the active tool's tip) in the part frame.
   Eigen::Isometry3d head_to_part(const AxisConfig& q, int tool) const;
+  //! The same frame in the machine frame, where the fixed parts are.
+  Eigen::Isometry3d head_to_machine(const AxisConfig& q, int tool) const;
   //! Poses of the sub-steps of the straight machine move from `from` to `to` (both ends included;
   //! continuous axes take the shorter way). Empty when more than max_substeps would be needed.
   std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
@@ -71,16 +89,13 @@ class CollisionModel {
   HeadShape swept_;
   std::vector<Bead> beads_;
   std::vector<std::array<Vec3, 3>> platform_;
+  std::vector<std::array<Vec3, 3>> frame_;
   std::vector<std::size_t> layer_first_id_;
   double pivot_sum_mm_ = 0.0;
+
+  void add_table_mesh(const TriangleMesh& mesh);
 };
 
-//! The profile's head and platform meshes; InputError names the profile field when one is missing.
-struct CollisionMeshes {
-  TriangleMesh head;
-  TriangleMesh platform;
-};
-CollisionMeshes load_collision_meshes(const MachineProfile& profile);
 
 //! True when the head's bounding sphere or a face plane of the head separates the bead (given in
 //! the head frame): a cheap proof of freedom that spares the exact test.

@@ -63,9 +63,17 @@ struct MachineProfile {
   double volume_rate_min_mm3_s = 0.0;
   double volume_rate_max_mm3_s = 0.0;
 
+  //! A further solid the head must miss, given in the machine frame at the zero pose.
+  struct Part {
+    std::string name;
+    std::filesystem::path mesh;           //!< absolute
+    bool on_table = true;                 //!< moves with the part (a clamp); false: fixed in the frame
+  };
+
   double platform_top_z_mm = 0.0;         //!< platform top, machine frame at the zero pose
   std::filesystem::path head_mesh;        //!< absolute, resolved against the profile's folder
   std::filesystem::path platform_mesh;
+  std::vector<Part> machine_parts;
   double tip_clearance_mm = 1.0;          //!< nozzle length allowed to touch material
 
   Dialect dialect = Dialect::rs274;
