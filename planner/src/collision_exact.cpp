@@ -1,39 +1,75 @@
 #include "maam/collision_exact.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace maam {
 namespace {
 
-struct Obstacles {
-  std::vector<const Bead*> beads;
-  std::vector<const std::array<Vec3, 3>*> triangles;
-};
-
-Obstacles everything_before(const CollisionModel& model, std::size_t order_limit) {
-  Obstacles o;
-  const auto& beads = model.beads();
-  const auto end = std::upper_bound(beads.begin(), beads.end(), order_limit,
-                                    [](std::size_t limit, const Bead& b) { return limit < b.order; });
-  o.beads.reserve(std::size_t(end - beads.begin()));
-  for (auto it = beads.begin(); it != end; ++it) o.beads.push_back(&*it);
-  for (const auto& t : model.platform()) o.triangles.push_back(&t);
-  return o;
+std::array<std::int64_t, 3> cell_of(const Vec3& p, double cell) {
+  return {std::int64_t(std::floor(p.x() / cell)), std::int64_t(std::floor(p.y() / cell)),
+          std::int64_t(std::floor(p.z() / cell))};
 }
 
-std::vector<const std::array<Vec3, 3>*> frame_parts(const CollisionModel& model) {
-  std::vector<const std::array<Vec3, 3>*> out;
-  for (const auto& t : model.frame_parts()) out.push_back(&t);
-  return out;
+std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
+  // 21 bits per axis: +-4 km at 4 mm cells.
+  auto bits = [](std::int64_t v) { return std::uint64_t(v + (1 << 20)) & 0x1FFFFFu; };
+  return bits(x) | bits(y) << 21 | bits(z) << 42;
 }
 
 }  // namespace
 
+ExactCollisionChecker::ExactCollisionChecker(const CollisionModel& model) : model_(model) {
+  const auto& beads = model.beads();
+  for (std::size_t i = 0; i < beads.size(); ++i) {
+    Vec3 lo, hi;
+    bead_bounds(beads[i], lo, hi);
+    const auto a = cell_of(lo, cell_mm_), b = cell_of(hi, cell_mm_);
+    for (std::int64_t x = a[0]; x <= b[0]; ++x)
+      for (std::int64_t y = a[1]; y <= b[1]; ++y)
+        for (std::int64_t z = a[2]; z <= b[2]; ++z) cells_[key(x, y, z)].push_back(std::uint32_t(i));
+  }
+  seen_.assign(beads.size(), 0);
+  for (const auto& t : model.platform()) platform_.push_back(&t);
+  for (const auto& t : model.frame_parts()) frame_.push_back(&t);
+}
+
+ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& head,
+                                                             const Eigen::Isometry3d& head_to_part,
+                                                             std::size_t order_limit) const {
+  Obstacles o;
+  o.triangles = platform_;
+  Vec3 lo = head_to_part * head.hull.vertices.front(), hi = lo;
+  for (const Vec3& v : head.hull.vertices) {
+    const Vec3 p = head_to_part * v;
+    lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  }
+  if (++query_ == 0) std::fill(seen_.begin(), seen_.end(), 0), query_ = 1;
+  const auto& beads = model_.beads();
+  const auto a = cell_of(lo, cell_mm_), b = cell_of(hi, cell_mm_);
+  for (std::int64_t x = a[0]; x <= b[0]; ++x)
+    for (std::int64_t y = a[1]; y <= b[1]; ++y)
+      for (std::int64_t z = a[2]; z <= b[2]; ++z) {
+        const auto it = cells_.find(key(x, y, z));
+        if (it == cells_.end()) continue;
+        for (const std::uint32_t i : it->second) {
+          if (beads[i].order > order_limit) break;  // the rest of the cell is printed later
+          if (seen_[i] == query_) continue;
+          seen_[i] = query_;
+          Vec3 blo, bhi;
+          bead_bounds(beads[i], blo, bhi);
+          if ((blo.array() <= hi.array()).all() && (bhi.array() >= lo.array()).all()) o.beads.push_back(&beads[i]);
+        }
+      }
+  return o;
+}
+
 bool ExactCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
-  const Obstacles o = everything_before(model_, order_limit);
   const HeadShape& head = swept ? model_.swept_head() : model_.head();
-  return !head_collides(head, model_.head_to_part(q, tool), o.beads, o.triangles) &&
-         !head_collides(head, model_.head_to_machine(q, tool), {}, frame_parts(model_));
+  const Eigen::Isometry3d to_part = model_.head_to_part(q, tool);
+  const Obstacles o = near(head, to_part, order_limit);
+  return !head_collides(head, to_part, o.beads, o.triangles) &&
+         !head_collides(head, model_.head_to_machine(q, tool), {}, frame_);
 }
 
 bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
@@ -41,10 +77,10 @@ bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
 }
 
 double ExactCollisionChecker::penetration_mm(const CandidatePose& pose) const {
-  const Obstacles o = everything_before(model_, pose.waypoint->id);
-  return std::max(head_penetration_mm(model_.head(), model_.head_to_part(pose.axes, pose.tool), o.beads, o.triangles),
-                  head_penetration_mm(model_.head(), model_.head_to_machine(pose.axes, pose.tool), {},
-                                      frame_parts(model_)));
+  const Eigen::Isometry3d to_part = model_.head_to_part(pose.axes, pose.tool);
+  const Obstacles o = near(model_.head(), to_part, pose.waypoint->id);
+  return std::max(head_penetration_mm(model_.head(), to_part, o.beads, o.triangles),
+                  head_penetration_mm(model_.head(), model_.head_to_machine(pose.axes, pose.tool), {}, frame_));
 }
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {

@@ -92,8 +92,8 @@ CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::s
     if (!exact.pose_free(q, s.tool, id, false)) {
       if (out.colliding_poses++ == 0 && out.colliding_edges == 0) out.first_colliding_line = s.line;
     }
-    // Sweeps of consecutive extruding moves (a move after a travel starts from a travel pose).
-    if (k == 0 || stats.segments[k - 1].line + 1 != s.line) continue;
+    // The sweep from wherever the machine stood before the line: the previous extruding move's
+    // end, or after a travel the pose the path resumes in.
     ++out.edges;
     const std::vector<AxisConfig> steps = model.substeps(axes[s.line - 1], q, s.tool);
     bool edge_free = !steps.empty();

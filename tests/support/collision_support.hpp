@@ -10,7 +10,7 @@ namespace maam::test {
 struct CollisionRecheck {
   std::size_t poses = 0;                  //!< extruding move ends checked
   std::size_t colliding_poses = 0;
-  std::size_t edges = 0;                  //!< extruding moves right after another, checked as sweeps
+  std::size_t edges = 0;                  //!< extruding moves checked as sweeps from the pose before
   std::size_t colliding_edges = 0;
   std::size_t first_colliding_line = 0;
   std::size_t unmatched = 0;              //!< move ends that match no input waypoint
