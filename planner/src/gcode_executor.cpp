@@ -2,36 +2,20 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <limits>
-#include <cstdint>
 #include <cstring>
 #include <vector>
 #include <string_view>
 
 #include "maam/error.hpp"
 #include "maam/feed.hpp"
+#include "maam/gcode_words.hpp"
 
 namespace maam {
 namespace {
 
-//! One line's words: which letters are present (absent is not zero) and their values. G may
-//! appear several times on a line ("G17 G21 G90"), so its values are kept apart.
-struct Words {
-  std::array<bool, 26> present{};
-  std::array<double, 26> value{};
-  std::array<bool, 26> flag{};            //!< present without a value ("G28 X Y")
-  std::array<double, 8> g{};
-  int g_count = 0;
-
-  bool has(char letter) const { return present[std::size_t(letter - 'A')]; }
-  double get(char letter) const { return value[std::size_t(letter - 'A')]; }
-};
-
-char upper(char c) { return (c >= 'a' && c <= 'z') ? char(c - 'a' + 'A') : c; }
-bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+using Words = GcodeWords;
 
 [[noreturn]] void fail(std::size_t line, const std::string& message) {
   throw InputError("line " + std::to_string(line), message);
@@ -60,77 +44,10 @@ std::string_view code_part(std::string_view s, std::string& scratch) {
   return scratch;
 }
 
-//! The common case, a plain decimal of at most 15 digits, without from_chars: the digits form an
-//! exact integer and one division by an exact power of ten rounds once, so the result is the same
-//! nearest double from_chars gives. Returns the end of the number, or nullptr to defer.
-const char* parse_decimal(const char* p, const char* end, double& value) {
-  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
-  const bool negative = p < end && *p == '-';
-  const char* q = negative ? p + 1 : p;
-  std::uint64_t mantissa = 0;
-  int digits = 0;
-  int decimals = 0;
-  bool dot = false;
-  for (; q < end; ++q) {
-    const char c = *q;
-    if (c >= '0' && c <= '9') {
-      if (++digits > 15) return nullptr;
-      mantissa = mantissa * 10 + std::uint64_t(c - '0');
-      decimals += dot ? 1 : 0;
-    } else if (c == '.' && !dot) {
-      dot = true;
-    } else {
-      break;
-    }
-  }
-  if (digits == 0) return nullptr;
-  const double magnitude = double(mantissa) / kPow10[decimals];
-  value = negative ? -magnitude : magnitude;
-  return q;
-}
-
-//! Parses `letter number` pairs; numbers with a '.' decimal point whatever the locale.
+//! The line's words; InputError with the line when they cannot be read.
 void parse_words(std::string_view s, std::size_t line, Words& w) {
-  const char* p = s.data();
-  const char* end = p + s.size();
-  while (p < end) {
-    if (is_space(*p)) {
-      ++p;
-      continue;
-    }
-    if (!is_letter(*p)) fail(line, std::string("unexpected character '") + *p + "' where a word letter was expected");
-    const char letter = upper(*p++);
-    const char* after_letter = p;
-    while (p < end && is_space(*p)) ++p;
-    // A letter standing alone is a flag word (Marlin's "G28 X Y"); moves refuse it when they use it.
-    if (letter != 'G' && (p == end || (p > after_letter && is_letter(*p)))) {
-      w.present[std::size_t(letter - 'A')] = true;
-      w.flag[std::size_t(letter - 'A')] = true;
-      continue;
-    }
-    if (p < end && *p == '+') ++p;
-    double v = 0.0;
-    // Fixed notation only: G-code has no exponents, and "X10E0.5" is two words, not 10e0.
-    const char* stop = parse_decimal(p, end, v);
-    if (stop == nullptr) {
-      const auto r = std::from_chars(p, end, v, std::chars_format::fixed);
-      stop = r.ec == std::errc() ? r.ptr : nullptr;
-    }
-    const bool ends_well = stop != nullptr && (stop == end || is_space(*stop) || is_letter(*stop));
-    if (!ends_well) {
-      const char* bad = p;
-      while (bad < end && !is_space(*bad)) ++bad;
-      fail(line, std::string("word ") + letter + " needs a number, got '" + std::string(p, bad) + "'");
-    }
-    p = stop;
-    if (letter == 'G') {
-      if (w.g_count == int(w.g.size())) fail(line, "too many G words on one line");
-      w.g[std::size_t(w.g_count++)] = v;
-    } else {
-      w.present[std::size_t(letter - 'A')] = true;
-      w.value[std::size_t(letter - 'A')] = v;
-    }
-  }
+  const std::string problem = parse_gcode_words(s, w);
+  if (!problem.empty()) fail(line, problem);
 }
 
 //! Rest-to-rest time of a coordinated move: every axis follows the same trapezoidal profile of
@@ -166,8 +83,8 @@ class Executor {
         linuxcnc_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::inverse_time ||
                   profile.dialect == Dialect::tcp),
         marlin_(profile.dialect == Dialect::marlin) {
-    for (int i = 0; i < 3; ++i) axis_slot_[std::size_t(upper(profile.linear[i].letter) - 'A')] = i;
-    for (int i = 0; i < 2; ++i) axis_slot_[std::size_t(upper(profile.rotary[i].letter) - 'A')] = 3 + i;
+    for (int i = 0; i < 3; ++i) axis_slot_[std::size_t(gcode_upper(profile.linear[i].letter) - 'A')] = i;
+    for (int i = 0; i < 2; ++i) axis_slot_[std::size_t(gcode_upper(profile.rotary[i].letter) - 'A')] = 3 + i;
     // The machine starts at the zero pose with tool 0, as the writer assumes.
     tip_ = chain_.forward(q_, offset()).tip_mm;
   }
@@ -213,23 +130,23 @@ class Executor {
 
   void handle(std::string_view s, std::size_t line) {
     std::size_t i = 0;
-    while (i < s.size() && is_space(s[i])) ++i;
+    while (i < s.size() && gcode_space(s[i])) ++i;
     if (i == s.size()) return;
-    char first = upper(s[i]);
+    char first = gcode_upper(s[i]);
     if (first == 'N') {  // line number: skip it
       ++i;
-      while (i < s.size() && !is_letter(s[i])) ++i;
+      while (i < s.size() && !gcode_letter(s[i])) ++i;
       if (i == s.size()) return;
-      first = upper(s[i]);
+      first = gcode_upper(s[i]);
     }
     // M commands may carry free text (M117 ...): only the ones understood here are parsed.
     if (first == 'M') {
       std::size_t j = i + 1;
       int m = 0;
       while (j < s.size() && s[j] >= '0' && s[j] <= '9') m = m * 10 + (s[j++] - '0');
-      if (j == i + 1 || (j < s.size() && !is_space(s[j]) && !is_letter(s[j]))) return;
+      if (j == i + 1 || (j < s.size() && !gcode_space(s[j]) && !gcode_letter(s[j]))) return;
       if (m != 82 && m != 83 && m != 6 && !(m == 205 && marlin_)) return;
-    } else if (first != 'G' && first != 'T' && !(is_letter(first) && (is_axis(first) || first == 'E' || first == 'F'))) {
+    } else if (first != 'G' && first != 'T' && !(gcode_letter(first) && (is_axis(first) || first == 'E' || first == 'F'))) {
       return;  // other words (S, O, ...) start commands this reader does not model
     }
     Words w;
@@ -239,12 +156,12 @@ class Executor {
       if (m == 82) relative_e_ = false;
       else if (m == 83) relative_e_ = true;
       else if (m == 205) {  // Marlin's minimum feedrates [mm/s]: S printing, T travel
-        if (w.has('S') && !w.flag['S' - 'A']) min_feed_mm_s_ = std::max(0.0, w.get('S'));
-        if (w.has('T') && !w.flag['T' - 'A']) min_travel_feed_mm_s_ = std::max(0.0, w.get('T'));
+        if (w.has('S') && !w.is_flag('S')) min_feed_mm_s_ = std::max(0.0, w.get('S'));
+        if (w.has('T') && !w.is_flag('T')) min_travel_feed_mm_s_ = std::max(0.0, w.get('T'));
         return;
       }
     }
-    if (w.flag['T' - 'A']) fail(line, "word T needs a tool number");
+    if (w.is_flag('T')) fail(line, "word T needs a tool number");
     if (w.has('T')) select_tool(w.get('T'), line);
     int motion = -1;
     for (int k = 0; k < w.g_count; ++k) {
@@ -262,7 +179,7 @@ class Executor {
     for (int k = 0; k < 26; ++k) has_motion_words = has_motion_words || (w.present[std::size_t(k)] && axis_slot_[std::size_t(k)] >= 0);
     if (motion < 0 && w.g_count == 0 && linuxcnc_ && has_motion_words) motion = last_motion_;
     if (motion < 0) {
-      if (w.has('F') && !w.flag['F' - 'A'] && !inverse_time_) feed_ = w.get('F');
+      if (w.has('F') && !w.is_flag('F') && !inverse_time_) feed_ = w.get('F');
       return;
     }
     last_motion_ = motion;
@@ -294,11 +211,11 @@ class Executor {
     Vec3 tip_to = tip_;
     Vec3& linear_words = tcp_ ? tip_to : to.linear_mm;
     for (int i = 0; i < 3; ++i) {
-      const char letter = upper(profile_.linear[i].letter);
+      const char letter = gcode_upper(profile_.linear[i].letter);
       if (w.has(letter)) linear_words[i] = w.get(letter);
     }
     for (int i = 0; i < 2; ++i) {
-      const char letter = upper(profile_.rotary[i].letter);
+      const char letter = gcode_upper(profile_.rotary[i].letter);
       if (w.has(letter)) to.rotary_rad[std::size_t(i)] = deg_to_rad(w.get(letter));
     }
     if (tcp_) to.linear_mm = chain_.linear_for(tip_to, to.rotary_rad, offset());

@@ -1,28 +1,17 @@
 #include "maam/toolpath_gcode_reader.hpp"
 
-#include <array>
 #include <charconv>
 #include <cmath>
 
 #include <fmt/format.h>
 
 #include "maam/error.hpp"
+#include "maam/gcode_words.hpp"
 
 namespace maam {
 namespace {
 
-char upper(char c) { return (c >= 'a' && c <= 'z') ? char(c - 'a' + 'A') : c; }
-bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-//! One line's words; absent is not zero.
-struct Words {
-  std::array<bool, 26> present{};
-  std::array<double, 26> value{};
-  std::array<std::string_view, 26> text{};
-  bool has(char c) const { return present[std::size_t(c - 'A')]; }
-  double get(char c) const { return value[std::size_t(c - 'A')]; }
-};
+using Words = GcodeWords;
 
 //! The code part of a line: up to ';', parenthesised comments removed only when there are none
 //! (the dialect writes none; a line with them is passed through).
@@ -31,50 +20,28 @@ std::string_view code_part(std::string_view s) {
   return semi == std::string_view::npos ? s : s.substr(0, semi);
 }
 
-//! Parses `letter number` pairs with a '.' decimal point regardless of locale. Returns an empty
-//! string on success, else what is wrong.
+//! The line's words as the dialect takes them: every word with a number, none twice (except G
+//! and M). Returns an empty string on success, else what is wrong.
 std::string parse_words(std::string_view s, Words& w) {
-  const char* p = s.data();
-  const char* end = p + s.size();
-  while (p < end) {
-    if (is_space(*p)) {
-      ++p;
-      continue;
-    }
-    if (!is_letter(*p)) return fmt::format("unexpected character '{}' where a word letter was expected", *p);
-    const char letter = upper(*p++);
-    while (p < end && is_space(*p)) ++p;
-    const char* start = p;
-    if (p < end && *p == '+') ++p;
-    double v = 0.0;
-    const auto r = std::from_chars(p, end, v, std::chars_format::fixed);
-    if (r.ec != std::errc() || (r.ptr != end && !is_space(*r.ptr) && !is_letter(*r.ptr))) {
-      const char* bad = start;
-      while (bad < end && !is_space(*bad)) ++bad;
-      return fmt::format("word {} needs a number, got '{}'", letter, std::string_view(start, std::size_t(bad - start)));
-    }
-    if (!std::isfinite(v)) return fmt::format("word {} is not finite", letter);
-    if (w.present[std::size_t(letter - 'A')] && letter != 'G' && letter != 'M')
-      return fmt::format("word {} appears twice", letter);
-    w.present[std::size_t(letter - 'A')] = true;
-    w.value[std::size_t(letter - 'A')] = v;
-    w.text[std::size_t(letter - 'A')] = std::string_view(start, std::size_t(r.ptr - start));
-    p = r.ptr;
-  }
+  std::string problem = parse_gcode_words(s, w);
+  if (!problem.empty()) return problem;
+  for (std::size_t k = 0; k < 26; ++k)
+    if (w.flag[k]) return fmt::format("word {} needs a number", char('A' + k));
+  if (w.repeated) return fmt::format("word {} appears twice", w.repeated);
   return {};
 }
 
 //! The command word of a line ("G1", "M83", "T1") or empty.
 std::pair<char, int> command_of(std::string_view code) {
   std::size_t i = 0;
-  while (i < code.size() && is_space(code[i])) ++i;
-  if (i == code.size() || !is_letter(code[i])) return {0, -1};
-  const char c = upper(code[i++]);
+  while (i < code.size() && gcode_space(code[i])) ++i;
+  if (i == code.size() || !gcode_letter(code[i])) return {0, -1};
+  const char c = gcode_upper(code[i++]);
   int n = 0;
   const auto r = std::from_chars(code.data() + i, code.data() + code.size(), n);
   if (r.ec != std::errc()) return {c, -1};
   // "G1.5" or "M117Hello" are not the commands this dialect interprets.
-  if (r.ptr != code.data() + code.size() && !is_space(*r.ptr) && !is_letter(*r.ptr)) return {c, -1};
+  if (r.ptr != code.data() + code.size() && !gcode_space(*r.ptr) && !gcode_letter(*r.ptr)) return {c, -1};
   return {c, n};
 }
 
@@ -106,7 +73,7 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
     return l;
   };
   std::string_view body = text;
-  while (!body.empty() && is_space(body.front())) body.remove_prefix(1);
+  while (!body.empty() && gcode_space(body.front())) body.remove_prefix(1);
   if (body.starts_with(";LAYER:")) {
     int n = 0;
     const std::string_view num = body.substr(7);
