@@ -8,45 +8,10 @@
 
 #include "maam/error.hpp"
 #include "maam/feed.hpp"
+#include "maam/gcode_move_writer.hpp"
 
 namespace maam {
 namespace {
-
-constexpr int kFeedDecimals = 3;
-
-double pow10(int decimals) {
-  double p = 1.0;
-  for (int i = 0; i < decimals; ++i) p *= 10.0;
-  return p;
-}
-
-//! `value` as an integer count of 10^-decimals units. Every word is written from this integer and
-//! every later computation uses k / 10^decimals, the same double a reader's from_chars yields, so
-//! the writer plans with exactly the numbers the firmware will read.
-std::int64_t to_units(double value, double scale, const char* what) {
-  const double scaled = value * scale;
-  // 2^53: integers beyond it are no longer exact doubles.
-  if (!std::isfinite(scaled) || std::abs(scaled) > 9.0e15)
-    throw InputError("G-code writer", std::string("cannot write ") + what + " value " +
-                                          std::to_string(value) + ": not finite or too large");
-  return std::llround(scaled);
-}
-
-//! Appends k / 10^decimals in fixed notation. Zero has no sign, so "-0.0000" cannot appear.
-void append_fixed(std::string& out, std::int64_t k, int decimals) {
-  if (k < 0) out.push_back('-');
-  std::uint64_t u = k < 0 ? std::uint64_t(0) - std::uint64_t(k) : std::uint64_t(k);
-  std::array<char, 32> digits{};
-  int n = 0;
-  do {
-    digits[n++] = char('0' + u % 10);
-    u /= 10;
-  } while (u != 0 || n <= decimals);
-  for (int i = n - 1; i >= 0; --i) {
-    out.push_back(digits[i]);
-    if (i == decimals && decimals > 0) out.push_back('.');
-  }
-}
 
 void append_int(std::string& out, std::size_t v) {
   std::array<char, 24> tmp{};
@@ -54,34 +19,18 @@ void append_int(std::string& out, std::size_t v) {
   out.append(tmp.data(), r.ptr);
 }
 
-//! A machine pose as it is written: the integer words and the values they stand for.
-struct WrittenPose {
-  std::array<std::int64_t, 5> words{};   //!< X, Y, Z (machine or, for tcp, tip) and the rotaries
-  AxisConfig axes;                       //!< machine axes the firmware ends up at
-  Vec3 tip_mm = Vec3::Zero();            //!< tcp: the written tip; otherwise unused
-  bool same_words(const WrittenPose& o) const { return words == o.words; }
-};
-
 class Writer {
  public:
   Writer(std::ostream& out, const MachineProfile& profile)
       : out_(out),
         profile_(profile),
         chain_(profile.chain()),
+        words_(profile, false),
         tcp_(profile.dialect == Dialect::tcp),
         g93_(profile.dialect == Dialect::inverse_time),
         rapid_g0_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::tcp),
-        scale_linear_(pow10(profile.precision_linear)),
-        scale_rotary_(pow10(profile.precision_rotary)),
-        scale_e_(pow10(profile.precision_extrusion)),
-        scale_f_(pow10(kFeedDecimals)),
-        tiny_segment_mm_(1000.0 / scale_linear_) {
+        tiny_segment_mm_(GcodeMoveWriter::value_of(1000, profile.precision_linear)) {
     buf_.reserve(1 << 20);
-    // The machine is taken to start at the zero pose with tool 0, as the re-reader assumes.
-    const Vec3 tip = chain_.forward(AxisConfig{}, offset(0)).tip_mm;
-    cur_ = written(AxisConfig{}, tip, 0);
-    cur_.axes = AxisConfig{};
-    cur_.tip_mm = tip;
   }
 
   WriteStats run(const MachineTrajectory& trajectory, const std::vector<std::string>& header) {
@@ -95,9 +44,10 @@ class Writer {
     // The floors the feeds were planned with, so the firmware runs them, whatever it held before.
     if (profile_.dialect == Dialect::marlin) {
       buf_ += "M205 S";
-      append_fixed(buf_, to_units(profile_.min_feedrate_mm_s, scale_f_, "feed"), kFeedDecimals);
+      words_.append_number(buf_, GcodeMoveWriter::units(profile_.min_feedrate_mm_s, kFeedDecimals, "feed"), kFeedDecimals);
       buf_ += " T";
-      append_fixed(buf_, to_units(profile_.min_travel_feedrate_mm_s, scale_f_, "feed"), kFeedDecimals);
+      words_.append_number(buf_, GcodeMoveWriter::units(profile_.min_travel_feedrate_mm_s, kFeedDecimals, "feed"),
+                           kFeedDecimals);
       end_line();
     }
 
@@ -138,26 +88,8 @@ class Writer {
                                          std::to_string(profile_.tools.size()) + " tools");
   }
 
-  //! The written form of machine axes `q` (tcp: of tip `tip` with q's rotaries) for `tool`.
   WrittenPose written(const AxisConfig& q, const Vec3& tip, int tool) const {
-    WrittenPose w;
-    for (int i = 0; i < 2; ++i) {
-      w.words[3 + i] = to_units(rad_to_deg(q.rotary_rad[i]), scale_rotary_, "rotary");
-      w.axes.rotary_rad[i] = deg_to_rad(double(w.words[3 + i]) / scale_rotary_);
-    }
-    const Vec3& lin = tcp_ ? tip : q.linear_mm;
-    Vec3 values;
-    for (int i = 0; i < 3; ++i) {
-      w.words[i] = to_units(lin[i], scale_linear_, "linear");
-      values[i] = double(w.words[i]) / scale_linear_;
-    }
-    if (tcp_) {
-      w.tip_mm = values;
-      w.axes.linear_mm = chain_.linear_for(values, w.axes.rotary_rad, offset(tool));
-    } else {
-      w.axes.linear_mm = values;
-    }
-    return w;
+    return words_.pose(q, tip, offset(tool));
   }
 
   WrittenPose written(const TrajectoryPoint& p, int tool) const {
@@ -165,48 +97,26 @@ class Writer {
   }
 
   //! Machine axes `q` as written, the tip taken from FK (travels, where only machine axes matter).
-  WrittenPose written_machine(const AxisConfig& q) const {
-    return written(q, tcp_ ? chain_.forward(q, offset(tool_)).tip_mm : Vec3::Zero(), tool_);
-  }
-
-  //! Part-frame tip path between two written poses, as the firmware will move it.
-  double written_tip_length(const WrittenPose& a, const WrittenPose& b) const {
-    if (tcp_) return (b.tip_mm - a.tip_mm).norm();
-    return (chain_.forward(b.axes, offset(tool_)).tip_mm - chain_.forward(a.axes, offset(tool_)).tip_mm).norm();
-  }
+  WrittenPose written_machine(const AxisConfig& q) const { return words_.pose(q, offset(tool_)); }
 
   //! Tip path length between two written poses as the dialect's F sees it (tcp only).
   double feed_tip_length(const WrittenPose& a, const WrittenPose& b) const {
     return tcp_ ? (b.tip_mm - a.tip_mm).norm() : 0.0;
   }
 
-  void append_pose(const WrittenPose& w) {
-    for (int i = 0; i < 3; ++i) {
-      buf_ += ' ';
-      buf_ += profile_.linear[i].letter;
-      append_fixed(buf_, w.words[i], profile_.precision_linear);
-    }
-    for (int i = 0; i < 2; ++i) {
-      buf_ += ' ';
-      buf_ += profile_.rotary[i].letter;
-      append_fixed(buf_, w.words[3 + i], profile_.precision_rotary);
-    }
-  }
+  const WrittenPose& cur() const { return words_.current(); }
 
-  //! A feed too small to write would read as F0, which firmwares refuse: one unit at least.
-  std::int64_t feed_units(double feed) const { return std::max<std::int64_t>(1, to_units(feed, scale_f_, "feed")); }
-
-  void append_feed(double feed) {
-    buf_ += " F";
-    append_fixed(buf_, feed_units(feed), kFeedDecimals);
+  std::string e_text(std::int64_t e_units) const {
+    std::string e;
+    words_.append_number(e, e_units, profile_.precision_extrusion);
+    return e;
   }
 
   //! Marlin runs feeds below its floor at the floor: the time it takes for the F as written.
   //! Other dialects take `planned_s` as planned.
   double marlin_time_s(const WrittenPose& to, double feed, double floor_mm_s, double planned_s) const {
     if (profile_.dialect != Dialect::marlin) return planned_s;
-    const double written = double(feed_units(feed)) / scale_f_;
-    return firmware_time_s(cur_.axes, to.axes, 0.0, written, profile_, floor_mm_s);
+    return firmware_time_s(cur().axes, to.axes, 0.0, GcodeMoveWriter::written_feed(feed), profile_, floor_mm_s);
   }
 
   void print(const TrajectoryPath& path) {
@@ -216,59 +126,48 @@ class Writer {
       const double filament = segment_filament_mm(pts[i - 1].waypoint, pts[i].waypoint, profile_);
       // Filament of segments too short to write, and rounding remainders, go to the next move.
       e_carry_mm_ += filament;
-      if (to.same_words(cur_)) continue;
+      if (to.same_words(cur())) continue;
       double length_mm = (pts[i].waypoint.position_mm - pts[i - 1].waypoint.position_mm).norm();
       // On very short segments the rounding of the written words changes the tip path the firmware
       // sees by a sizeable fraction: plan with the longer of the two, so neither the tip speed nor
       // the flow exceeds what the waypoints ask for.
-      if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, written_tip_length(cur_, to));
-      const double t = segment_time_s(cur_.axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
-      const double feed = feed_word(cur_.axes, to.axes, feed_tip_length(cur_, to), t, profile_);
+      if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, (to.tip_mm - cur().tip_mm).norm());
+      const double t = segment_time_s(cur().axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
+      const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
       const double t_run = marlin_time_s(to, feed, profile_.min_feedrate_mm_s, t);
-      const std::int64_t e_units = to_units(e_carry_mm_, scale_e_, "extrusion");
-      const double e_mm = double(e_units) / scale_e_;
+      const std::int64_t e_units = GcodeMoveWriter::units(e_carry_mm_, profile_.precision_extrusion, "extrusion");
+      const double e_mm = GcodeMoveWriter::value_of(e_units, profile_.precision_extrusion);
       e_carry_mm_ -= e_mm;
-      buf_ += "G1";
-      append_pose(to);
-      buf_ += " E";
-      append_fixed(buf_, e_units, profile_.precision_extrusion);
-      append_feed(feed);
+      words_.move(buf_, "G1", to, e_text(e_units), feed);
       end_line();
       if (e_units > 0) {
         ++stats_.extruding_segments;
         stats_.filament_mm += e_mm;
       }
       stats_.planned_time_s += t_run;
-      cur_ = to;
     }
   }
 
   void travel(const WrittenPose& to) {
-    if (to.same_words(cur_)) return;
-    const double tip_mm = tcp_ ? (to.tip_mm - cur_.tip_mm).norm()
-                               : (chain_.forward(to.axes, offset(tool_)).tip_mm -
-                                  chain_.forward(cur_.axes, offset(tool_)).tip_mm).norm();
-    const double t = segment_time_s(cur_.axes, to.axes, tip_mm, profile_.travel.travel_speed_mm_s, profile_);
-    const double feed = feed_word(cur_.axes, to.axes, feed_tip_length(cur_, to), t, profile_);
-    // G93 needs F on every move, and a G0 there would be a rapid anyway: travel with G1 and no E.
-    buf_ += g93_ ? "G1" : "G0";
-    append_pose(to);
-    append_feed(feed);
-    end_line();
+    if (to.same_words(cur())) return;
+    const double tip_mm = (to.tip_mm - cur().tip_mm).norm();
+    const double t = segment_time_s(cur().axes, to.axes, tip_mm, profile_.travel.travel_speed_mm_s, profile_);
+    const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
     // RS274 controllers (LinuxCNC) run G0 as a rapid at the axis limits whatever F says.
-    stats_.planned_time_s += rapid_g0_ ? axis_limited_time_s(cur_.axes, to.axes, profile_)
-                                       : marlin_time_s(to, feed, profile_.min_travel_feedrate_mm_s, t);
-    cur_ = to;
+    const double t_run = rapid_g0_ ? axis_limited_time_s(cur().axes, to.axes, profile_)
+                                   : marlin_time_s(to, feed, profile_.min_travel_feedrate_mm_s, t);
+    // G93 needs F on every move, and a G0 there would be a rapid anyway: travel with G1 and no E.
+    words_.move(buf_, g93_ ? "G1" : "G0", to, {}, feed);
+    end_line();
+    stats_.planned_time_s += t_run;
   }
 
   void extrude_only(double e_mm) {
     const double speed = profile_.travel.retract_speed_mm_s;
-    const std::int64_t e_units = to_units(e_mm, scale_e_, "retraction");
+    const std::int64_t e_units = GcodeMoveWriter::units(e_mm, profile_.precision_extrusion, "retraction");
     if (e_units == 0 || !(speed > 0.0)) return;
-    const double t = std::abs(double(e_units) / scale_e_) / speed;
-    buf_ += "G1 E";
-    append_fixed(buf_, e_units, profile_.precision_extrusion);
-    append_feed(g93_ ? 60.0 / t : speed * 60.0);
+    const double t = std::abs(GcodeMoveWriter::value_of(e_units, profile_.precision_extrusion)) / speed;
+    words_.extrude(buf_, e_text(e_units), g93_ ? 60.0 / t : speed * 60.0);
     end_line();
     stats_.planned_time_s += t;
   }
@@ -279,9 +178,9 @@ class Writer {
       extrude_only(-profile_.travel.retract_mm);
       retracted_ = true;
     }
-    const ToolPose pose = chain_.forward(cur_.axes, offset(tool_));
+    const ToolPose pose = chain_.forward(cur().axes, offset(tool_));
     const Vec3 lifted = pose.tip_mm + profile_.travel.lift_mm * pose.axis;
-    AxisConfig q = cur_.axes;
+    AxisConfig q = cur().axes;
     q.linear_mm = chain_.linear_for(lifted, q.rotary_rad, offset(tool_));
     travel(written(q, lifted, tool_));
   }
@@ -293,7 +192,7 @@ class Writer {
     if (profile_.dialect != Dialect::marlin && profile_.dialect != Dialect::rrf_combined) buf_ += " M6";
     end_line();
     tool_ = tool;
-    if (tcp_) cur_.tip_mm = chain_.forward(cur_.axes, offset(tool_)).tip_mm;
+    words_.change_tool(offset(tool_));
     if (counts) ++stats_.tool_changes;
   }
 
@@ -307,11 +206,11 @@ class Writer {
     AxisConfig above = target.axes;
     above.linear_mm = chain_.linear_for(lifted_tip, above.rotary_rad, offset(tool_));
 
-    const double turn_rad = std::max(std::abs(target.axes.rotary_rad[0] - cur_.axes.rotary_rad[0]),
-                                     std::abs(target.axes.rotary_rad[1] - cur_.axes.rotary_rad[1]));
+    const double turn_rad = std::max(std::abs(target.axes.rotary_rad[0] - cur().axes.rotary_rad[0]),
+                                     std::abs(target.axes.rotary_rad[1] - cur().axes.rotary_rad[1]));
     const double safe_z = profile_.travel.safe_z_mm;
     if (safe_z > 0.0 && turn_rad > profile_.travel.reorient_threshold_rad) {
-      AxisConfig up = cur_.axes;
+      AxisConfig up = cur().axes;
       up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
       const double z_up = up.linear_mm.z();
       travel(written_machine(up));
@@ -346,14 +245,13 @@ class Writer {
   std::ostream& out_;
   const MachineProfile& profile_;
   KinematicChain chain_;
+  GcodeMoveWriter words_;                 //!< full form: every word, fixed digits
   bool tcp_;
   bool g93_;
   bool rapid_g0_;
-  double scale_linear_, scale_rotary_, scale_e_, scale_f_;
   double tiny_segment_mm_;  //!< below this, word rounding is a noticeable share of a segment
   std::string buf_;
   WriteStats stats_;
-  WrittenPose cur_;
   int tool_ = 0;
   std::size_t layer_ = 0;
   bool retracted_ = false;
