@@ -18,6 +18,7 @@
 #include "maam/layer_thickness.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
+#include "collision_report.hpp"
 #include "pose_check_report.hpp"
 
 namespace maam {
@@ -223,42 +224,15 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                         {"smoothing", {{"weight", settings.smoothing.weight}, {"iterations", settings.smoothing.iterations}}},
                         {"baseline_break_angle_deg", std::round(rad_to_deg(settings.baseline_break_angle_rad) * 1e9) / 1e9}};
   if (checker) {
-    const CollisionStats& c = checker->stats();
-    const CollisionSummary& cs = summary.collision;
     json unavoidable = json::array();
-    for (const CollisionRecord& u : cs.unavoidable)
+    for (const CollisionRecord& u : summary.collision.unavoidable)
       unavoidable.push_back({{"layer", job.layers[u.layer].name}, {"waypoint_id", u.waypoint_id},
                              {"penetration_mm", u.penetration_mm}, {"skipped", u.skipped}});
-    const std::size_t poses = c.pose_checks;
-    const std::size_t early = c.decided_free_early + c.decided_colliding_early;
-    report["collision"] = {
-        {"enabled", true},
-        {"method", "Embree distance query (freedom) and rays (collision) first, FCL exact on the local window"},
-        {"head", {{"hull_vertices", collision_model->head().hull.vertices.size()},
-                  {"tip_clearance_mm", profile.tip_clearance_mm},
-                  {"bounding_radius_mm", collision_model->head().bounding_radius_mm}}},
-        {"beads", collision_model->beads().size()},
-        {"platform_triangles", collision_model->platform().size()},
-        {"sweep_inflation_mm", collision_model->settings().sweep_inflation_mm},
-        {"pose_checks", poses},
-        {"edge_checks", c.edge_checks},
-        {"edges_free_early", c.edges_free_early},
-        {"rays_cast", c.rays_cast},
-        {"point_queries", c.point_queries},
-        {"poses_free_early", c.decided_free_early},
-        {"poses_colliding_early", c.decided_colliding_early},
-        {"poses_decided_early_share", poses ? double(early) / double(poses) : 1.0},
-        {"poses_passed_to_fcl", c.passed_exact},
-        {"poses_confirmed_colliding_by_fcl", c.confirmed_colliding},
-        {"waypoints_needing_variants", cs.waypoints_colliding},
-        {"waypoints_freed_by_variants", cs.waypoints_freed},
-        {"variants_drawn", cs.variants_drawn},
-        {"unavoidable", cs.unavoidable.size()},
-        {"unavoidable_list", unavoidable},
-        {"edge_fallbacks", cs.edge_fallbacks},
-        {"breaks_for_collision", cs.breaks_for_collision},
-        {"colliding_edges_printed", cs.colliding_edges_printed},
-        {"note", "the comparison strategy is planned without collision checking"}};
+    const CollisionModelFacts facts{collision_model->head().hull.vertices.size(), profile.tip_clearance_mm,
+                                    collision_model->head().bounding_radius_mm, collision_model->beads().size(),
+                                    collision_model->platform().size(), collision_model->settings().sweep_inflation_mm};
+    report["collision"] = collision_json(checker->stats(), summary.collision, facts, std::move(unavoidable),
+                                         "the comparison strategy is planned without collision checking");
   } else if (options.collision) {
     report["collision"] = {{"enabled", false}, {"note", "the written baseline strategy is planned without collision checking"}};
   } else {

@@ -1,6 +1,7 @@
 #include "maam/toolpath_gcode_converter.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -9,46 +10,15 @@
 
 #include <fmt/format.h>
 
+#include "maam/collision_fast.hpp"
 #include "maam/error.hpp"
 #include "maam/feed.hpp"
 #include "maam/gcode_executor.hpp"
 #include "maam/version.hpp"
+#include "collision_report.hpp"
 
 namespace maam {
 namespace {
-
-constexpr int kFeedDecimals = 3;
-
-double pow10(int decimals) {
-  double p = 1.0;
-  for (int i = 0; i < decimals; ++i) p *= 10.0;
-  return p;
-}
-
-std::int64_t units(double value, int decimals) {
-  const double scaled = value * pow10(decimals);
-  if (!std::isfinite(scaled) || std::abs(scaled) > 9.0e15) return 0;
-  return std::llround(scaled);
-}
-
-//! k / 10^decimals without trailing zeros: compact, and the same double a reader gets back.
-void append_compact(std::string& out, std::int64_t k, int decimals) {
-  if (k < 0) out.push_back('-');
-  std::uint64_t u = k < 0 ? std::uint64_t(0) - std::uint64_t(k) : std::uint64_t(k);
-  std::string digits;
-  do {
-    digits.push_back(char('0' + u % 10));
-    u /= 10;
-  } while (u != 0 || int(digits.size()) <= decimals);
-  std::reverse(digits.begin(), digits.end());
-  std::string frac = digits.substr(digits.size() - std::size_t(decimals));
-  while (!frac.empty() && frac.back() == '0') frac.pop_back();
-  out.append(digits, 0, digits.size() - std::size_t(decimals));
-  if (!frac.empty()) {
-    out.push_back('.');
-    out += frac;
-  }
-}
 
 double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
   return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
@@ -56,9 +26,11 @@ double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
 
 }  // namespace
 
-ToolpathGcodeConverter::ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings)
-    : profile_(std::move(profile)), settings_(settings), chain_(profile_.chain()) {
-  cur_ = pose_of(AxisConfig{});
+ToolpathGcodeConverter::ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings,
+                                               std::optional<CollisionMeshes> collision)
+    : profile_(std::move(profile)), settings_(settings), chain_(profile_.chain()), words_(profile_, true),
+      collision_(std::move(collision)) {
+  report_.collision = collision_.has_value();
 }
 
 Vec3 ToolpathGcodeConverter::offset() const {
@@ -67,31 +39,12 @@ Vec3 ToolpathGcodeConverter::offset() const {
   return profile_.tools[t].offset_mm;
 }
 
-ToolpathGcodeConverter::Pose ToolpathGcodeConverter::pose_of(const AxisConfig& q) const {
-  Pose p;
-  const bool tcp = profile_.dialect == Dialect::tcp;
-  for (int i = 0; i < 2; ++i) {
-    p.words[std::size_t(3 + i)] = units(rad_to_deg(q.rotary_rad[std::size_t(i)]), profile_.precision_rotary);
-    p.axes.rotary_rad[std::size_t(i)] = deg_to_rad(double(p.words[std::size_t(3 + i)]) / pow10(profile_.precision_rotary));
-  }
-  const Vec3 tip = chain_.forward(q, offset()).tip_mm;
-  const Vec3& lin = tcp ? tip : q.linear_mm;
-  Vec3 values;
-  for (int i = 0; i < 3; ++i) {
-    p.words[std::size_t(i)] = units(lin[i], profile_.precision_linear);
-    values[i] = double(p.words[std::size_t(i)]) / pow10(profile_.precision_linear);
-  }
-  p.axes.linear_mm = tcp ? chain_.linear_for(values, p.axes.rotary_rad, offset()) : values;
-  const ToolPose fk = chain_.forward(p.axes, offset());
-  p.tip_mm = fk.tip_mm;
-  p.axis = fk.axis;
-  return p;
-}
+WrittenPose ToolpathGcodeConverter::pose_of(const AxisConfig& q) const { return words_.pose(q, offset()); }
 
 //! The IK solution nearest the current axes (continuous axes unwrapped near them), in range.
 std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, const Vec3& n) const {
   const int sa = chain_.singular_axis();
-  const OrientationSolutions s = chain_.inverse_orientation(n, cur_.axes.rotary_rad[std::size_t(sa)]);
+  const OrientationSolutions s = chain_.inverse_orientation(n, words_.current().axes.rotary_rad[std::size_t(sa)]);
   std::optional<AxisConfig> best;
   double best_turn = 0.0;
   for (int k = 0; k < s.count; ++k) {
@@ -100,7 +53,7 @@ std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, co
       const RotaryAxis& axis = profile_.rotary[a];
       const double v = s.rotary_rad[std::size_t(k)][a];
       if (axis.continuous) {
-        values[a].push_back(unwrap_near(v, cur_.axes.rotary_rad[a]));
+        values[a].push_back(unwrap_near(v, words_.current().axes.rotary_rad[a]));
         continue;
       }
       for (int turn = -2; turn <= 2; ++turn) {
@@ -118,7 +71,7 @@ std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, co
           in_range = in_range && q.linear_mm[i] >= profile_.linear[std::size_t(i)].min_mm - 1e-9 &&
                      q.linear_mm[i] <= profile_.linear[std::size_t(i)].max_mm + 1e-9;
         if (!in_range) continue;
-        const double turn = std::abs(r0 - cur_.axes.rotary_rad[0]) + std::abs(r1 - cur_.axes.rotary_rad[1]);
+        const double turn = std::abs(r0 - words_.current().axes.rotary_rad[0]) + std::abs(r1 - words_.current().axes.rotary_rad[1]);
         if (!best || turn < best_turn - 1e-12) {
           best = q;
           best_turn = turn;
@@ -140,90 +93,73 @@ void ToolpathGcodeConverter::note(std::string& out, std::size_t line, const std:
 void ToolpathGcodeConverter::preamble(std::string& out) {
   if (preamble_done_) return;
   preamble_done_ = true;
-  out += fmt::format("; maam {}: machine axes for profile {} (dialect {}), singular angle {:.3f} deg\n", version(),
-                     profile_.name, to_string(profile_.dialect), rad_to_deg(settings_.singular_angle_rad));
+  out += fmt::format("; maam {}: machine axes for profile {} (dialect {}), singular angle {:.3f} deg, collision checking {}\n",
+                     version(), profile_.name, to_string(profile_.dialect), rad_to_deg(settings_.singular_angle_rad),
+                     collision_ ? "on (head and platform against the material printed before)" : "off");
   out += "G90\n";
   if (profile_.dialect == Dialect::inverse_time) out += "G93\n";
   else if (profile_.dialect != Dialect::marlin) out += "G94\n";
 }
 
-void ToolpathGcodeConverter::forget_pose() { pose_known_ = false; }
+void ToolpathGcodeConverter::forget_pose() { words_.forget_pose(); }
 
-void ToolpathGcodeConverter::write_move(std::string& out, const char* g, const Pose& to, std::string_view e_text,
-                                        double time_s, bool force_f) {
-  out += g;
-  const bool g93 = profile_.dialect == Dialect::inverse_time;
-  for (int i = 0; i < 5; ++i) {
-    const std::size_t k = std::size_t(i);
-    if (pose_known_ && to.words[k] == cur_.words[k] && !force_f) continue;
-    out += ' ';
-    out += i < 3 ? profile_.linear[k].letter : profile_.rotary[k - 3].letter;
-    append_compact(out, to.words[k], i < 3 ? profile_.precision_linear : profile_.precision_rotary);
+void ToolpathGcodeConverter::write_move(std::string& out, const char* g, const WrittenPose& to, std::string_view e_text,
+                                        double time_s) {
+  const WrittenPose& cur = words_.current();
+  std::optional<double> feed;
+  // RS274 controllers run G0 as a rapid at the axis limits: an F there would only change the modal feed.
+  if (g[1] != '0' || (profile_.dialect != Dialect::rs274 && profile_.dialect != Dialect::tcp)) {
+    const double tip_len = profile_.dialect == Dialect::tcp ? (to.tip_mm - cur.tip_mm).norm() : 0.0;
+    feed = feed_word(cur.axes, to.axes, tip_len, time_s, profile_);
   }
-  if (!e_text.empty()) {
-    out += " E";
-    out += e_text;
-  }
-  const bool rapid = g[1] == '0' && (profile_.dialect == Dialect::rs274 || profile_.dialect == Dialect::tcp);
-  if (!rapid) {
-    const double tip_len = profile_.dialect == Dialect::tcp ? (to.tip_mm - cur_.tip_mm).norm() : 0.0;
-    const double feed = feed_word(cur_.axes, to.axes, tip_len, time_s, profile_);
-    const std::int64_t f = std::max<std::int64_t>(1, units(feed, kFeedDecimals));
-    if (g93 || !last_f_ || *last_f_ != f) {
-      out += " F";
-      append_compact(out, f, kFeedDecimals);
-      last_f_ = f;
-    }
-  }
+  words_.move(out, g, to, e_text, feed);
   out += '\n';
-  cur_ = to;
-  pose_known_ = true;
 }
 
 void ToolpathGcodeConverter::straight_travel(std::string& out, const AxisConfig& target) {
-  const Pose to = pose_of(target);
-  if (pose_known_ && to.words == cur_.words) return;
-  const double t = segment_time_s(cur_.axes, to.axes, (to.tip_mm - cur_.tip_mm).norm(),
+  const WrittenPose to = pose_of(target);
+  const WrittenPose& cur = words_.current();
+  if (words_.pose_known() && to.same_words(cur)) return;
+  const double t = segment_time_s(cur.axes, to.axes, (to.tip_mm - cur.tip_mm).norm(),
                                   profile_.travel.travel_speed_mm_s, profile_);
-  write_move(out, profile_.dialect == Dialect::inverse_time ? "G1" : "G0", to, {}, t, false);
+  write_move(out, profile_.dialect == Dialect::inverse_time ? "G1" : "G0", to, {}, t);
 }
 
 //! Like the writer's travels: a large reorientation lifts along the nozzle and goes over the
 //! part at the safe height; a small one moves straight.
 void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) {
   ++report_.travels;
-  const Pose to = pose_of(target);
-  if (pose_known_ && to.words == cur_.words) return;
+  const WrittenPose to = pose_of(target);
+  const WrittenPose cur = words_.current();
+  const bool known = words_.pose_known();
+  if (known && to.same_words(cur)) return;
   const double safe_z = profile_.travel.safe_z_mm;
-  if (!pose_known_ || rotary_turn(cur_.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
-    if (pose_known_) {
-      AxisConfig lifted = cur_.axes;
-      lifted.linear_mm = chain_.linear_for(cur_.tip_mm + profile_.travel.lift_mm * cur_.axis, cur_.axes.rotary_rad, offset());
+  if (!known || rotary_turn(cur.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
+    if (known) {
+      AxisConfig lifted = cur.axes;
+      lifted.linear_mm = chain_.linear_for(cur.tip_mm + profile_.travel.lift_mm * cur.axis, cur.axes.rotary_rad, offset());
       straight_travel(out, lifted);
     }
     AxisConfig above = to.axes;
     above.linear_mm = chain_.linear_for(to.tip_mm + profile_.travel.lift_mm * to.axis, to.axes.rotary_rad, offset());
     if (safe_z > 0.0) {
-      AxisConfig up = cur_.axes;
-      up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
-      if (!pose_known_) {  // only Z is trusted: lift it alone before anything turns
-        out += fmt::format("G0 {}", profile_.linear[2].letter);
-        append_compact(out, units(safe_z, profile_.precision_linear), profile_.precision_linear);
-        out += '\n';
-        up = above;
+      if (!known) {  // only Z is trusted: lift it alone before anything turns
+        AxisConfig up = above;
         up.linear_mm.z() = std::max(above.linear_mm.z(), safe_z);
-        cur_ = pose_of(up);
-        pose_known_ = false;  // X/Y/rotaries still unknown: write every word next
+        words_.lift_only(out, 2, safe_z, pose_of(up));
+        out += '\n';
         AxisConfig over = above;
         over.linear_mm.z() = up.linear_mm.z();
-        straight_travel(out, over);
+        straight_travel(out, over);  // X/Y/rotaries still unknown: every word
       } else {
+        AxisConfig up = words_.current().axes;
+        up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
         straight_travel(out, up);
         AxisConfig over = above;
         over.linear_mm.z() = std::max(up.linear_mm.z(), above.linear_mm.z());
         straight_travel(out, over);
       }
-    } else if (!pose_known_) {
+    } else if (!known) {
       straight_travel(out, above);
     }
     straight_travel(out, above);
@@ -231,18 +167,17 @@ void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) 
   straight_travel(out, target);
 }
 
-void ToolpathGcodeConverter::extrude_only(std::string& out, double e_word, double amount_mm) {
-  const double speed = profile_.travel.retract_speed_mm_s;
-  if (!(speed > 0.0) || amount_mm == 0.0) return;
-  out += "G1 E";
-  append_compact(out, units(e_word, 5), 5);
-  const double t = std::abs(amount_mm) / speed;
-  out += " F";
-  const double feed = profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed * 60.0;
-  const std::int64_t f = std::max<std::int64_t>(1, units(feed, kFeedDecimals));
-  append_compact(out, f, kFeedDecimals);
+void ToolpathGcodeConverter::extrude_only(std::string& out, std::string_view e_text, double amount_mm, double speed_mm_s) {
+  if (!(speed_mm_s > 0.0) || amount_mm == 0.0) return;
+  const double t = std::abs(amount_mm) / speed_mm_s;
+  words_.extrude(out, e_text, profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed_mm_s * 60.0);
   out += '\n';
-  last_f_ = profile_.dialect == Dialect::inverse_time ? std::nullopt : std::optional<std::int64_t>(f);
+}
+
+std::string ToolpathGcodeConverter::e_word(double e_mm) const {
+  std::string s;
+  words_.append_number(s, GcodeMoveWriter::units(e_mm, kEDecimals, "extrusion"), kEDecimals);
+  return s;
 }
 
 std::string ToolpathGcodeConverter::convert(std::string_view chunk) {
@@ -272,7 +207,10 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
   std::vector<std::size_t> target_id(n, kNone);   // waypoint a line's move reaches
   std::vector<std::size_t> start_id(n, kNone);    // for a run's first line: the run's start waypoint
   PrintJob job;
-  std::vector<std::size_t> waypoint_line;         // id -> input line
+  // Ids run on from the earlier units: the collision checkers take a waypoint's id as its place
+  // in the print order. Local index = id - base.
+  const std::size_t base = next_id_;
+  std::vector<std::size_t> waypoint_line;         // local index -> input line
   Toolpath* run = nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     const ToolpathLine& l = unit_[i].line;
@@ -291,18 +229,18 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       Waypoint s;
       s.position_mm = l.from_mm;
       s.orientation = l.from_orientation;
-      s.id = waypoint_line.size();
+      s.id = base + waypoint_line.size();
       s.source_line = std::uint32_t(l.line);
-      start_id[i] = s.id;
+      start_id[i] = waypoint_line.size();
       waypoint_line.push_back(l.line);
       run->waypoints.push_back(s);
     }
     Waypoint w;
     w.position_mm = l.to_mm;
     w.orientation = l.orientation;
-    w.id = waypoint_line.size();
+    w.id = base + waypoint_line.size();
     w.source_line = std::uint32_t(l.line);
-    target_id[i] = w.id;
+    target_id[i] = waypoint_line.size();
     waypoint_line.push_back(l.line);
     run->waypoints.push_back(w);
   }
@@ -314,39 +252,68 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       }
   report_.toolpaths += job.layers.size();
   report_.waypoints += waypoint_line.size();
+  next_id_ += waypoint_line.size();
+  auto local = [&](std::size_t id) { return id >= base && id - base < waypoint_line.size() ? id - base : kNone; };
 
   // Every occurrence of each waypoint in the trajectory: the first is the arrival, a second one
   // the resume after a break.
   std::vector<std::vector<AxisConfig>> configs(waypoint_line.size());
   std::vector<std::string> unreachable(waypoint_line.size());
   if (!job.layers.empty()) {
-    const PlanResult plan_result = plan(job, profile_, settings_);
+    // The unit starts where the machine is (winding included), so a layer change does not unwind.
+    PlannerSettings unit_settings = settings_;
+    unit_settings.start_rotary_rad = words_.current().axes.rotary_rad;
+    using Clock = std::chrono::steady_clock;
+    auto t = Clock::now();
+    std::optional<CollisionModel> model;
+    std::optional<FastCollisionChecker> checker;
+    if (collision_) {
+      // Obstacles: the platform and every bead printed so far, this unit's included (the checker
+      // leaves out what is printed after the pose it tests).
+      Layer printed;
+      for (const Layer& run_layer : job.layers) printed.toolpaths.push_back(run_layer.toolpaths.front());
+      printed_.layers.push_back(std::move(printed));
+      model.emplace(profile_, collision_->head, collision_->platform, printed_);
+      checker.emplace(*model);
+      unit_settings.validity = &*checker;
+      unit_settings.motion = &*checker;
+    }
+    report_.collision_setup_s += std::chrono::duration<double>(Clock::now() - t).count();
+    t = Clock::now();
+    const PlanResult plan_result = plan(job, profile_, unit_settings);
+    report_.plan_s += std::chrono::duration<double>(Clock::now() - t).count();
     report_.breaks += plan_result.summary.breaks.size();
     // The unit's layer: its first line when that is the marker, else the one before it.
     const long unit_layer = unit_.front().line.kind == ToolpathLineKind::layer ? unit_.front().line.layer : layer_;
+    auto line_of = [&](std::size_t id) { return local(id) != kNone ? waypoint_line[local(id)] : 0; };
     for (const BreakRecord& b : plan_result.summary.breaks)
-      report_.break_list.push_back({std::size_t(std::max(0L, unit_layer)),
-                                    b.waypoint_id < waypoint_line.size() ? waypoint_line[b.waypoint_id] : 0,
-                                    b.tip_speed_mm_s});
+      report_.break_list.push_back({std::size_t(std::max(0L, unit_layer)), line_of(b.waypoint_id), b.tip_speed_mm_s});
     report_.singular_waypoints += plan_result.summary.singular_waypoints;
     for (const SkippedWaypoint& s : plan_result.summary.not_printed)
-      if (s.id < unreachable.size()) unreachable[s.id] = s.reason;
-    // Each unit is planned afresh from C = 0: turn continuous axes by whole turns to stay near
-    // where the machine is, so a layer change does not unwind them.
-    std::array<double, 2> shift{0.0, 0.0};
-    for (const TrajectoryPath& p : plan_result.trajectory.paths) {
-      if (p.points.empty()) continue;
-      for (std::size_t a = 0; a < 2; ++a)
-        if (profile_.rotary[a].continuous)
-          shift[a] = 2.0 * kPi * std::round((cur_.axes.rotary_rad[a] - p.points.front().axes.rotary_rad[a]) / (2.0 * kPi));
-      break;
+      if (local(s.id) != kNone) unreachable[local(s.id)] = s.reason;
+    if (checker) {
+      report_.collision_stats += checker->stats();
+      const CollisionSummary& c = plan_result.summary.collision;
+      CollisionSummary& r = report_.collision_summary;
+      r.enabled = true;
+      r.waypoints_colliding += c.waypoints_colliding;
+      r.waypoints_freed += c.waypoints_freed;
+      r.variants_drawn += c.variants_drawn;
+      r.variant_rounds += c.variant_rounds;
+      r.edge_fallbacks += c.edge_fallbacks;
+      r.breaks_for_collision += c.breaks_for_collision;
+      r.colliding_edges_printed += c.colliding_edges_printed;
+      for (const CollisionRecord& u : c.unavoidable)
+        r.unavoidable.push_back({std::size_t(std::max(0L, unit_layer)), line_of(u.waypoint_id), u.penetration_mm, u.skipped});
+      report_.beads = model->beads().size();
+      report_.platform_triangles = model->platform().size();
+      report_.head_hull_vertices = model->head().hull.vertices.size();
+      report_.head_bounding_radius_mm = model->head().bounding_radius_mm;
+      report_.sweep_inflation_mm = model->settings().sweep_inflation_mm;
     }
     for (const TrajectoryPath& p : plan_result.trajectory.paths)
-      for (const TrajectoryPoint& pt : p.points) {
-        AxisConfig q = pt.axes;
-        for (std::size_t a = 0; a < 2; ++a) q.rotary_rad[a] += shift[a];
-        if (pt.waypoint.id < configs.size()) configs[pt.waypoint.id].push_back(q);
-      }
+      for (const TrajectoryPoint& pt : p.points)
+        if (local(pt.waypoint.id) != kNone) configs[local(pt.waypoint.id)].push_back(pt.axes);
   }
 
   // The start of the run a travel leads to: the next moving line, when it opens a run.
@@ -369,14 +336,17 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       out += l.text;
       if (unit_[i].newline) out += '\n';
     };
-    tool_ = l.tool;
+    if (l.tool != tool_) {
+      tool_ = l.tool;
+      words_.change_tool(offset());
+    }
     switch (l.kind) {
       case ToolpathLineKind::other:
       case ToolpathLineKind::layer:
         if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
         raw();
         // A host line with its own F changes the firmware's modal feed.
-        if (l.text.find('F') != std::string_view::npos) last_f_.reset();
+        if (l.text.find('F') != std::string_view::npos) words_.forget_feed();
         continue;
       case ToolpathLineKind::malformed:
         note(out, l.line, fmt::format("not used ({}): {}", l.message, l.text));
@@ -388,8 +358,8 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
           note(out, l.line, "G91 relative moves pass through unchanged: they move machine axes, not the part frame");
         }
         raw();
-        pose_known_ = false;
-        last_f_.reset();
+        words_.forget_pose();
+        words_.forget_feed();
         previous_id = kNone;
         continue;
       case ToolpathLineKind::move:
@@ -400,20 +370,12 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
         preamble(out);
         // Retractions and primes: only the extruder moves, at the host's feed.
         const double speed = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : profile_.travel.retract_speed_mm_s;
-        out += "G1 E";
-        out += l.e_text;
-        const double t = std::abs(l.e_amount_mm) / speed;
-        const double feed = profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed * 60.0;
-        const std::int64_t f = std::max<std::int64_t>(1, units(feed, kFeedDecimals));
-        out += " F";
-        append_compact(out, f, kFeedDecimals);
-        out += '\n';
-        last_f_ = profile_.dialect == Dialect::inverse_time ? std::nullopt : std::optional<std::int64_t>(f);
+        extrude_only(out, l.e_text, l.e_amount_mm, speed);
       } else if (!l.has_e) {
         // Feed-only or no-op lines pass through: an answer is never emptier than its chunk
         // needs to be, and the firmware's modal F is tracked again from here.
         raw();
-        last_f_.reset();
+        words_.forget_feed();
       }
       continue;
     }
@@ -446,29 +408,28 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       const std::string why = bad != kNone && !unreachable[bad].empty() ? unreachable[bad] : "waypoint not reachable";
       note(out, l.line, fmt::format("segment not printed: {}", why));
       if (!l.relative_e) {
-        out += "G92 E";
-        append_compact(out, units(l.e_absolute_mm, 5), 5);
-        out += '\n';
+        out += "G92 E" + e_word(l.e_absolute_mm) + "\n";
       }
       continue;
     }
-    if (!pose_known_ || pose_of(configs[a].back()).words != cur_.words) travel(out, configs[a].back());
-    const Pose to = pose_of(configs[b].front());
+    if (!words_.pose_known() || !pose_of(configs[a].back()).same_words(words_.current())) travel(out, configs[a].back());
+    const WrittenPose to = pose_of(configs[b].front());
+    const WrittenPose& cur = words_.current();
     double length = (l.to_mm - l.from_mm).norm();
-    length = std::max(length, (to.tip_mm - cur_.tip_mm).norm());
+    length = std::max(length, (to.tip_mm - cur.tip_mm).norm());
     const double v_host = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : settings_.target_speed_mm_s;
     const double v = std::clamp(v_host, profile_.tip_speed_min_mm_s, profile_.tip_speed_max_mm_s);
-    const double t = segment_time_s(cur_.axes, to.axes, length, v, profile_);
-    write_move(out, "G1", to, l.e_text, t, false);
+    const double t = segment_time_s(cur.axes, to.axes, length, v, profile_);
+    write_move(out, "G1", to, l.e_text, t);
     ++report_.printed_segments;
     if (configs[b].size() > 1) {
       // A break: the tip stops here, retracts, lifts, turns and comes back to the same point.
       const double r = profile_.travel.retract_mm;
       const double e_back = l.relative_e ? -r : l.e_absolute_mm - r;
       const double e_fwd = l.relative_e ? r : l.e_absolute_mm;
-      extrude_only(out, e_back, r);
+      extrude_only(out, e_word(e_back), r, profile_.travel.retract_speed_mm_s);
       travel(out, configs[b].back());
-      extrude_only(out, e_fwd, r);
+      extrude_only(out, e_word(e_fwd), r, profile_.travel.retract_speed_mm_s);
     }
   }
   unit_.clear();
@@ -479,10 +440,14 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
   const MachineProfile profile = load_machine_profile(profile_file);
   PlannerSettings settings = planner_settings(options, profile);
   if (options.baseline_output) settings.strategy = Strategy::baseline;
+  settings.variants.skip_unavoidable = options.skip_unavoidable_collisions;
   std::ifstream in(options.input, std::ios::binary);
   if (!in) throw InputError(options.input.string(), "cannot open the G-code file; check the path");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  ToolpathGcodeRun run = convert_toolpath_gcode_file(text, profile, settings, options.input.string());
+  // As for a waypoint folder: collision checking serves the planned strategy, not the baseline.
+  std::optional<CollisionMeshes> meshes;
+  if (options.collision && !options.baseline_output) meshes = load_collision_meshes(profile);
+  ToolpathGcodeRun run = convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes));
   PipelineResult result;
   result.gcode = std::move(run.gcode);
   result.report_json = std::move(run.report_json);
@@ -490,6 +455,7 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
   result.summary.toolpaths = run.report.toolpaths;
   result.summary.waypoints_planned = run.report.waypoints;
   result.summary.breaks = run.report.break_list;
+  result.summary.collision = run.report.collision_summary;
   std::istringstream again(result.gcode);
   try {
     result.executed = execute_gcode(again, profile);
@@ -500,8 +466,9 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
 }
 
 ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
-                                             const PlannerSettings& settings, const std::string& source_name) {
-  ToolpathGcodeConverter converter(profile, settings);
+                                             const PlannerSettings& settings, const std::string& source_name,
+                                             std::optional<CollisionMeshes> collision) {
+  ToolpathGcodeConverter converter(profile, settings, std::move(collision));
   ToolpathGcodeRun run;
   run.gcode = converter.convert(text);
   run.report = converter.report();
@@ -527,7 +494,19 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
   report["machine"] = {{"name", profile.name}, {"dialect", to_string(profile.dialect)}};
   report["settings"] = {{"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
                         {"target_speed_mm_s", settings.target_speed_mm_s}};
-  report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
+  if (run.report.collision) {
+    const ConverterReport& r = run.report;
+    json unavoidable = json::array();
+    for (const CollisionRecord& u : r.collision_summary.unavoidable)
+      unavoidable.push_back({{"layer", u.layer}, {"line", u.waypoint_id}, {"penetration_mm", u.penetration_mm},
+                             {"skipped", u.skipped}});
+    const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
+                                    r.beads, r.platform_triangles, r.sweep_inflation_mm};
+    report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),
+                                         "each unit is checked against the platform and every bead printed before it");
+  } else {
+    report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
+  }
   report["units"] = run.report.units;
   report["toolpaths"] = run.report.toolpaths;
   report["waypoints"] = run.report.waypoints;
@@ -537,6 +516,7 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
   report["travels"] = run.report.travels;
   report["notes"] = notes;
   report["executed"] = executed;
+  report["timings_s"] = {{"collision_setup", run.report.collision_setup_s}, {"plan", run.report.plan_s}};
   run.report_json = report.dump(2);
   return run;
 }

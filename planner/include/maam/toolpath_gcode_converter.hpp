@@ -14,6 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "maam/collision_model.hpp"
+#include "maam/gcode_move_writer.hpp"
 #include "maam/machine_profile.hpp"
 #include "maam/pipeline.hpp"
 #include "maam/planner.hpp"
@@ -38,11 +40,27 @@ struct ConverterReport {
   std::size_t travels = 0;
   std::size_t singular_waypoints = 0;
   std::vector<ConverterNote> notes;       //!< every place the output changed course, with why
+  // Collision checking (all units together):
+  bool collision = false;
+  CollisionStats collision_stats;
+  CollisionSummary collision_summary;     //!< unavoidable: layer is the ';LAYER:' number, waypoint_id the input line
+  std::size_t beads = 0;                  //!< obstacles of the last unit's model (everything printed)
+  std::size_t platform_triangles = 0;
+  std::size_t head_hull_vertices = 0;
+  double head_bounding_radius_mm = 0.0;
+  double sweep_inflation_mm = 0.0;
+  double collision_setup_s = 0.0;         //!< building the models and checkers, all units
+  double plan_s = 0.0;                    //!< planning, all units
 };
 
 class ToolpathGcodeConverter {
  public:
-  ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings);
+  //! With `collision` meshes each unit is planned against the platform and every bead printed
+  //! before it (earlier units and the unit's own earlier waypoints); without, unchecked.
+  ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings,
+                         std::optional<CollisionMeshes> collision = std::nullopt);
+  ToolpathGcodeConverter(const ToolpathGcodeConverter&) = delete;  // members refer to profile_
+  ToolpathGcodeConverter& operator=(const ToolpathGcodeConverter&) = delete;
 
   //! The chunk's own output. Never throws for bad lines: they become comments and notes.
   std::string convert(std::string_view chunk);
@@ -55,12 +73,6 @@ class ToolpathGcodeConverter {
   const MachineProfile& profile() const { return profile_; }
 
  private:
-  struct Pose {
-    std::array<std::int64_t, 5> words{};  //!< as written: linear (tip for tcp) and rotary, in units
-    AxisConfig axes;                      //!< what the firmware ends up at
-    Vec3 tip_mm = Vec3::Zero();           //!< part frame
-    Vec3 axis = Vec3::UnitZ();
-  };
   struct UnitLine {
     ToolpathLine line;
     bool newline = true;
@@ -69,26 +81,29 @@ class ToolpathGcodeConverter {
   void flush_unit(std::string& out);
   void note(std::string& out, std::size_t line, const std::string& message);
   void preamble(std::string& out);
-  Pose pose_of(const AxisConfig& q) const;
+  WrittenPose pose_of(const AxisConfig& q) const;
   std::optional<AxisConfig> nearest_ik(const Vec3& tip, const Vec3& n) const;
-  void write_move(std::string& out, const char* g, const Pose& to, std::string_view e_text, double time_s,
-                  bool force_f);
+  void write_move(std::string& out, const char* g, const WrittenPose& to, std::string_view e_text, double time_s);
   void travel(std::string& out, const AxisConfig& target);
   void straight_travel(std::string& out, const AxisConfig& target);
-  void extrude_only(std::string& out, double e_word, double amount_mm);
+  void extrude_only(std::string& out, std::string_view e_text, double amount_mm, double speed_mm_s);
+  std::string e_word(double e_mm) const;  //!< an E value the converter computes (breaks, G92)
   Vec3 offset() const;
+
+  static constexpr int kEDecimals = 5;
 
   MachineProfile profile_;
   PlannerSettings settings_;
   KinematicChain chain_;
+  GcodeMoveWriter words_;                 //!< compact; holds the machine pose as written and the modal F
   ToolpathGcodeReader reader_;
+  std::optional<CollisionMeshes> collision_;
+  PrintJob printed_;                      //!< with collision: every extruding waypoint so far, one layer per unit
+  std::size_t next_id_ = 0;               //!< waypoint ids run on over units, in line order
   std::vector<UnitLine> unit_;
-  Pose cur_;
-  bool pose_known_ = true;                // the machine starts at the zero pose, as the writer assumes
   bool preamble_done_ = false;
   bool vertical_note_done_ = false;
   bool relative_note_done_ = false;
-  std::optional<std::int64_t> last_f_;
   int tool_ = 0;
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;
@@ -102,7 +117,8 @@ struct ToolpathGcodeRun {
   ConverterReport report;
 };
 ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
-                                             const PlannerSettings& settings, const std::string& source_name);
+                                             const PlannerSettings& settings, const std::string& source_name,
+                                             std::optional<CollisionMeshes> collision = std::nullopt);
 
 //! run_pipeline's branch for a G-code file input (maam-plan --input FILE.gcode).
 PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options);
