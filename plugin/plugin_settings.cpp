@@ -46,7 +46,7 @@ PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& v
   }
   if (const std::string* v = find(values, "maam_collision")) {
     if (auto b = as_bool(*v)) s.collision = *b;
-    else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: treated as off");
+    else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: collision checking stays on");
   }
   return s;
 }

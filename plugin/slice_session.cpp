@@ -38,12 +38,13 @@ bool SliceSession::ensure_converter(std::string& notes) {
     MachineProfile profile = load_machine_profile(file);
     PlannerSettings planner = PlannerSettings::from_profile(profile);
     if (settings_.singular_angle_deg) planner.singular_angle_rad = deg_to_rad(*settings_.singular_angle_deg);
-    converter_.emplace(std::move(profile), planner);
+    // The profile loader has read both meshes already: loading them again only fails if they vanished.
+    std::optional<CollisionMeshes> meshes;
+    if (settings_.collision) meshes = load_collision_meshes(profile);
+    converter_.emplace(std::move(profile), planner, std::move(meshes));
     if (!settings_noted_) {
       settings_noted_ = true;
       for (const std::string& p : settings_.problems) notes += "; maam: setting: " + one_line(p) + "\n";
-      if (settings_.collision)
-        notes += "; maam: collision checking was asked for but is not available in this version: planned without it\n";
     }
     return true;
   } catch (const std::exception& e) {
