@@ -44,7 +44,8 @@ WrittenPose ToolpathGcodeConverter::pose_of(const AxisConfig& q) const { return 
 //! The IK solution nearest the current axes (continuous axes unwrapped near them), in range.
 std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, const Vec3& n) const {
   const int sa = chain_.singular_axis();
-  const OrientationSolutions s = chain_.inverse_orientation(n, words_.current().axes.rotary_rad[std::size_t(sa)]);
+  const std::array<double, 2>& now = words_.current().axes.rotary_rad;
+  const OrientationSolutions s = chain_.inverse_orientation(n, now[std::size_t(sa)]);
   std::optional<AxisConfig> best;
   double best_turn = 0.0;
   for (int k = 0; k < s.count; ++k) {
@@ -53,7 +54,7 @@ std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, co
       const RotaryAxis& axis = profile_.rotary[a];
       const double v = s.rotary_rad[std::size_t(k)][a];
       if (axis.continuous) {
-        values[a].push_back(unwrap_near(v, words_.current().axes.rotary_rad[a]));
+        values[a].push_back(unwrap_near(v, now[a]));
         continue;
       }
       for (int turn = -2; turn <= 2; ++turn) {
@@ -71,7 +72,7 @@ std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, co
           in_range = in_range && q.linear_mm[i] >= profile_.linear[std::size_t(i)].min_mm - 1e-9 &&
                      q.linear_mm[i] <= profile_.linear[std::size_t(i)].max_mm + 1e-9;
         if (!in_range) continue;
-        const double turn = std::abs(r0 - words_.current().axes.rotary_rad[0]) + std::abs(r1 - words_.current().axes.rotary_rad[1]);
+        const double turn = std::abs(r0 - now[0]) + std::abs(r1 - now[1]);
         if (!best || turn < best_turn - 1e-12) {
           best = q;
           best_turn = turn;
