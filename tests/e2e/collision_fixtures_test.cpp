@@ -6,20 +6,12 @@
 
 #include "collision_support.hpp"
 #include "e2e_support.hpp"
-#include "maam/collision_fixtures.hpp"
 #include "maam/pipeline.hpp"
 
 namespace maam {
 namespace {
 
-struct Fixture {
-  const char* name;
-  SampleModel (*make)();
-};
-
-void PrintTo(const Fixture& f, std::ostream* os) { *os << f.name; }
-
-class CollisionFixture : public ::testing::TestWithParam<Fixture> {};
+class CollisionFixture : public ::testing::TestWithParam<test::CollisionFixtureCase> {};
 
 TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
   const std::filesystem::path dir = test::scratch_dir(GetParam().name);
@@ -57,12 +49,8 @@ TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
   std::filesystem::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Analytic, CollisionFixture,
-    ::testing::Values(Fixture{"leaning_plate", [] { return make_leaning_plate(); }},
-                      Fixture{"wall_and_leaning_path", [] { return make_wall_and_leaning_path(); }},
-                      Fixture{"overhang", [] { return make_overhang(); }}),
-    [](const auto& param_info) { return std::string(param_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Analytic, CollisionFixture, ::testing::ValuesIn(test::collision_fixture_cases()),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
 }  // namespace maam

@@ -12,7 +12,9 @@ size() { stat -c %s "$1"; }
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2], {'d': d}))" "$1" "$2"; }
 
 "$build/maam-to-dialect" --input "$build/samples/dome/waypoint" --output dome.gcode 2>/dev/null
+# on.json: collision checking by default; on_nc.json: without, for the cases about other things.
 echo '{"maam_enable": true, "maam_machine": "reference_platform_bc"}' > on.json
+echo '{"maam_enable": true, "maam_machine": "reference_platform_bc", "maam_collision": false}' > on_nc.json
 echo '{"maam_enable": false, "maam_machine": "reference_platform_bc"}' > off.json
 
 make_profile() {  # NAME DIALECT DECIMALS OUT: a copy of the reference machine in another dialect
@@ -29,6 +31,7 @@ json.dump(p, open(out, "w"), indent=1)
 PY
 }
 plan() { "$build/maam-plan" --input "$1" --machine "${3:-$src/machine_profiles/reference_platform_bc.json}" --no-collision --output "$2" --report "$2.json" 2>/dev/null; }
+plan_checked() { "$build/maam-plan" --input "$1" --machine "$src/machine_profiles/reference_platform_bc.json" --output "$2" --report "$2.json" 2>/dev/null; }
 run_styles() {  # input settings prefix: every style must keep the plugin
   for style in per-layer header-first whole; do
     "${host[@]}" --input "$1" --settings "$2" --output "$3_$style.gcode" --style "$style" --summary "$3_$style.json" \
@@ -42,10 +45,14 @@ same_styles() {
 
 case "$case_name" in
   orders)
+    # With collision checking (the default on both sides): the earlier layers travel in line order.
     run_styles dome.gcode on.json on
     same_styles on
-    plan dome.gcode plan.gcode
+    plan_checked dome.gcode plan.gcode
     cmp on_whole.gcode plan.gcode || fail "the plugin's output differs from maam-plan --input"
+    grep -q '^; maam .*collision checking on' on_whole.gcode || fail "the output does not say collision checking was on"
+    [ "$(json plan.gcode.json "d['collision']['enabled'] and d['collision']['pose_checks'] > 0")" = True ] \
+      || fail "the report carries no collision counters"
     cmp -s on_whole.gcode dome.gcode && fail "checkbox on but the output equals the input"
     grep -q '^G1 .*B' on_whole.gcode || fail "no rotary words in the output"
     [ "$(json plan.gcode.json "d['segments']['not_printed']")" = 0 ] || fail "segments not printed"
@@ -68,7 +75,7 @@ case "$case_name" in
     ;;
   renamed_keys)
     # A package of another version renames the keys with another prefix: still matched.
-    "${host[@]}" --input dome.gcode --settings on.json --package-version 9.8.7 --output v9.gcode 2>>host.log || fail "host"
+    "${host[@]}" --input dome.gcode --settings on_nc.json --package-version 9.8.7 --output v9.gcode 2>>host.log || fail "host"
     plan dome.gcode plan.gcode
     cmp v9.gcode plan.gcode || fail "keys of another package version were not matched"
     ;;
@@ -77,7 +84,7 @@ case "$case_name" in
     body="$(sed -n '/^;LAYER:0$/,/^;TIME_ELAPSED:8$/p' dome.gcode | sed -E 's/([XYZIJKE]-?[0-9]+\.[0-9]+)/\100000000/g')"
     { sed -n '1,/^;LAYER_COUNT/p' dome.gcode; for r in 1 2 3; do printf '%s\n' "$body"; done; echo ';End of Gcode'; echo 'M84'; } > big.gcode
     [ "$(size big.gcode)" -gt 4194304 ] || fail "test input is only $(size big.gcode) bytes"
-    "${host[@]}" --input big.gcode --settings on.json --style whole --output big_out.gcode --summary big.json 2>>host.log \
+    "${host[@]}" --input big.gcode --settings on_nc.json --style whole --output big_out.gcode --summary big.json 2>>host.log \
       || fail "a body over 4 MiB killed the slice: $(tail -2 host.log)"
     plan big.gcode plan.gcode
     cmp big_out.gcode plan.gcode || fail "the big body's answer differs from maam-plan"
@@ -88,7 +95,7 @@ case "$case_name" in
     # A compact input whose machine-axis answer grows past 4 MiB: that chunk comes back unchanged.
     # An inverse-time machine with fine words writes F on every move: its answer grows.
     make_profile test_bc_fine inverse_time 6 fine.json
-    printf '{"maam_enable": true, "maam_profile_file": "%s"}\n' "$work/fine.json" > on_fine.json
+    printf '{"maam_enable": true, "maam_profile_file": "%s", "maam_collision": false}\n' "$work/fine.json" > on_fine.json
     body="$(sed -n '/^;LAYER:0$/,/^;TIME_ELAPSED:8$/p' dome.gcode)"
     { sed -n '1,/^;LAYER_COUNT/p' dome.gcode; for r in 1 2 3 4; do printf '%s\n' "$body"; done; echo 'M84'; } > grow.gcode
     [ "$(size grow.gcode)" -lt 4194304 ] || fail "test input too large: $(size grow.gcode)"
@@ -106,9 +113,9 @@ case "$case_name" in
   interleaved)
     # Two slices on one server, calls alternating, different machines: they must not mix.
     make_profile test_bc_inverse_time inverse_time 4 g93.json
-    printf '{"maam_enable": true, "maam_machine": "reference_platform_bc", "maam_profile_file": "%s"}\n' "$work/g93.json" > on_g93.json
+    printf '{"maam_enable": true, "maam_machine": "reference_platform_bc", "maam_profile_file": "%s", "maam_collision": false}\n' "$work/g93.json" > on_g93.json
     "$build/maam-to-dialect" --input "$build/samples/dome/waypoint" --output dome2.gcode --feed 900 2>/dev/null
-    "${host[@]}" --input dome.gcode --settings on.json --output a.gcode --second-input dome2.gcode \
+    "${host[@]}" --input dome.gcode --settings on_nc.json --output a.gcode --second-input dome2.gcode \
       --second-settings on_g93.json --second-output b.gcode --summary ab.json 2>>host.log || fail "interleaved: $(tail -2 host.log)"
     plan dome.gcode plan_a.gcode
     plan dome2.gcode plan_b.gcode "$work/g93.json"
@@ -121,7 +128,7 @@ case "$case_name" in
   robust)
     # Malformed lines, an unknown profile, empty chunks and an empty body: never a non-OK status.
     awk '/^;LAYER:3$/ {print; print "G1 Xabc Y1 E0.1"; print "G1 X1 Y2 I0 J0 K0"; print "G2 X1 Y1 I1 J0"; print "G1 X1..2"; print "G92 X0"; next} {print}' dome.gcode > bad.gcode
-    run_styles bad.gcode on.json bad
+    run_styles bad.gcode on_nc.json bad
     same_styles bad
     [ "$(grep -c '^; maam: layer 3: ' bad_whole.gcode)" -ge 5 ] || fail "malformed lines not commented"
     echo '{"maam_enable": true, "maam_machine": "no_such_machine"}' > unknown.json
@@ -150,14 +157,19 @@ case "$case_name" in
     model="$shared/datasets/maam-reference/models/simple_curve"
     if [ ! -d "$model/waypoint" ]; then echo "SKIP: $model absent"; exit 0; fi
     "$build/maam-to-dialect" --input "$model/waypoint" --output sc.gcode 2>/dev/null
+    # With collision checking, as a user gets it by default.
+    start=$(date +%s.%N)
     "${host[@]}" --input sc.gcode --settings on.json --style per-layer --output sc_out.gcode 2>>host.log || fail "host"
-    plan sc.gcode plan.gcode
+    host_s=$(python3 -c "import time; print(round(time.time() - $start, 1))")
+    plan_checked sc.gcode plan.gcode
     cmp sc_out.gcode plan.gcode || fail "plugin output differs from maam-plan"
     [ "$(json plan.gcode.json "d['executed']['extruding_segments'] == d['segments']['printed'] == d['waypoints'] - d['toolpaths']")" = True ] \
       || fail "waypoints lost: $(json plan.gcode.json "d['segments'], d['executed']")"
     share="$(json plan.gcode.json "d['executed']['out_of_band_share']")"
     python3 -c "import sys; sys.exit(0 if float('$share') <= 0.005 else 1)" || fail "out-of-band share $share > 0.5%"
-    echo "simple_curve: $(json plan.gcode.json "d['waypoints']") waypoints, out-of-band share $share, breaks $(json plan.gcode.json "d['breaks']")"
+    [ "$(json plan.gcode.json "d['collision']['enabled']")" = True ] || fail "collision checking was not on"
+    echo "simple_curve: $(json plan.gcode.json "d['waypoints']") waypoints, out-of-band share $share, breaks $(json plan.gcode.json "d['breaks']"), through the plugin in $host_s s"
+    echo "collision: $(json plan.gcode.json "{k: v for k, v in d['collision'].items() if k not in ('method', 'unavoidable_list', 'note')}")"
     ;;
   *) fail "unknown case $case_name" ;;
 esac

@@ -101,6 +101,29 @@ TEST(SliceSession, ChunkingDoesNotChangeTheOutput) {
   EXPECT_EQ(joined, w.gcode);
 }
 
+TEST(SliceSession, TheCollisionSettingDecidesAndTheOutputSaysWhichWasUsed) {
+  const std::string body = sample_body();
+  PluginSettings on;
+  on.enable = true;
+  SliceSession checked(kProfiles);
+  checked.set_settings(on);
+  const Answer a = checked.postprocess(body);
+  ASSERT_TRUE(a.ok);
+  EXPECT_NE(a.gcode.find("collision checking on"), std::string::npos) << "on unless switched off";
+  on.collision = false;
+  SliceSession unchecked(kProfiles);
+  unchecked.set_settings(on);
+  const Answer b = unchecked.postprocess(body);
+  EXPECT_NE(b.gcode.find("collision checking off"), std::string::npos);
+  EXPECT_NE(b.gcode.find(" B"), std::string::npos) << "planned all the same";
+  auto without_status = [](std::string g) {  // the one comment that names the setting
+    const std::size_t p = g.find("collision checking");
+    const std::size_t from = g.rfind('\n', p) + 1;
+    return g.erase(from, g.find('\n', p) + 1 - from);
+  };
+  EXPECT_EQ(without_status(a.gcode), without_status(b.gcode)) << "nothing collides here: the same plan";
+}
+
 TEST(SliceSession, UnknownProfileLeavesTheGcodeUnchangedWithAComment) {
   PluginSettings on;
   on.enable = true;

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "maam/collision_exact.hpp"
+#include "maam/collision_fixtures.hpp"
 #include "maam/collision_model.hpp"
 #include "maam/gcode_executor.hpp"
 #include "maam/layer_thickness.hpp"
@@ -26,6 +27,14 @@ std::optional<double> word(std::string_view line, char letter) {
 
 }  // namespace
 
+void PrintTo(const CollisionFixtureCase& f, std::ostream* os) { *os << f.name; }
+
+std::vector<CollisionFixtureCase> collision_fixture_cases() {
+  return {{"leaning_plate", [] { return make_leaning_plate(); }},
+          {"wall_and_leaning_path", [] { return make_wall_and_leaning_path(); }},
+          {"overhang", [] { return make_overhang(); }}};
+}
+
 CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride) {
   const MachineProfile profile = load_machine_profile(resolve_machine_profile(options.machine));
   WaypointReaderOptions reader;
@@ -40,6 +49,11 @@ CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::s
   thickness.min_mm = profile.thickness_min_mm;
   thickness.max_mm = profile.thickness_max_mm;
   assign_layer_thickness(job, thickness, options.up_axis == UpAxis::y);
+  return recheck_collisions(job, profile, gcode, stride);
+}
+
+CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& profile, const std::string& gcode,
+                                    std::size_t stride) {
   const CollisionMeshes meshes = load_collision_meshes(profile);
   const CollisionModel model(profile, meshes.head, meshes.platform, job);
   const ExactCollisionChecker exact(model);

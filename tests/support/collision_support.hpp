@@ -1,11 +1,23 @@
 // Re-checks written G-code for collisions with the brute-force checker, from the text alone.
 #pragma once
 
+#include <ostream>
 #include <string>
+#include <vector>
 
 #include "maam/pipeline.hpp"
+#include "maam/sample_shapes.hpp"
 
 namespace maam::test {
+
+//! One of the analytic collision fixtures (maam/collision_fixtures.hpp), for parameterised tests.
+struct CollisionFixtureCase {
+  const char* name;
+  SampleModel (*make)();
+};
+void PrintTo(const CollisionFixtureCase& f, std::ostream* os);
+//! Every fixture with its default parameters.
+std::vector<CollisionFixtureCase> collision_fixture_cases();
 
 struct CollisionRecheck {
   std::size_t poses = 0;                  //!< extruding move ends checked
@@ -20,5 +32,9 @@ struct CollisionRecheck {
 //! extruding move from the G-code words, and checks every `stride`-th move's end pose and sweep
 //! with the brute-force exact checker against the material printed before it.
 CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride = 1);
+
+//! The same against a given job (print order = waypoint ids) on a given machine.
+CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& profile, const std::string& gcode,
+                                    std::size_t stride = 1);
 
 }  // namespace maam::test

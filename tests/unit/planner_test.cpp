@@ -131,3 +131,28 @@ TEST(Planner, WrittenPosesMatchThePlanAcrossBreaksAndCloseNeighbours) {
 
 }  // namespace
 }  // namespace maam
+
+namespace maam {
+namespace {
+
+// A stream planned layer by layer continues where the last layer ended: the winding of a
+// continuous axis is kept, not unwound to [-pi, pi).
+TEST(Planner, StartsFromTheGivenRotaryPoseWithItsWinding) {
+  const MachineProfile profile = reference_profile();
+  std::vector<Vec3> n;
+  for (int i = 0; i < 12; ++i) n.push_back(tilted(30, 10.0 + 2.0 * i));
+  const PrintJob job = one_toolpath(n, 0.5);
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  const PlanResult from_zero = plan(job, profile, settings);
+  settings.start_rotary_rad = {0.0, 4.0 * kPi};
+  const PlanResult wound = plan(job, profile, settings);
+  ASSERT_FALSE(from_zero.trajectory.paths.empty());
+  ASSERT_FALSE(wound.trajectory.paths.empty());
+  const double c0 = from_zero.trajectory.paths.front().points.front().axes.rotary_rad[1];
+  const double c = wound.trajectory.paths.front().points.front().axes.rotary_rad[1];
+  EXPECT_LT(std::abs(c - 4.0 * kPi), kPi) << "first C " << c << " is not next to 4 pi";
+  EXPECT_NEAR(c - c0, 4.0 * kPi, 1e-9) << "the same orientation, two turns on";
+}
+
+}  // namespace
+}  // namespace maam

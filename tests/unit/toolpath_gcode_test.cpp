@@ -2,6 +2,10 @@
 // output does not depend on the chunking, bad lines become comments, nothing is lost.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
 #include <random>
 #include <sstream>
 
@@ -152,6 +156,52 @@ TEST(ToolpathGcodeConverter, AbsoluteExtrusionIsKeptAndSkippedSegmentsResetTheCo
   EXPECT_NE(out.find("segment not printed"), std::string::npos);
   EXPECT_NE(out.find("G92 E3"), std::string::npos) << out;
   EXPECT_NE(out.find(" E4"), std::string::npos);
+}
+
+//! B and C as a firmware holds them (compact output leaves unchanged words out) after each line.
+std::vector<std::array<double, 2>> rotary_state(const std::string& gcode, std::vector<std::string>& lines) {
+  std::vector<std::array<double, 2>> state;
+  std::array<double, 2> bc{0.0, 0.0};
+  std::istringstream in(gcode);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("G0", 0) == 0 || line.rfind("G1", 0) == 0)
+      for (int a = 0; a < 2; ++a)
+        if (const std::size_t p = line.find(a == 0 ? " B" : " C"); p != std::string::npos)
+          bc[std::size_t(a)] = std::stod(line.substr(p + 2));
+    lines.push_back(line);
+    state.push_back(bc);
+  }
+  return state;
+}
+
+TEST(ToolpathGcodeConverter, EachLayerStartsFromThePoseThePreviousOneEndedIn) {
+  // Layer 0 turns the nozzle's azimuth from 0 to 180 deg, so C winds half a turn; layer 1 keeps
+  // the last orientation. Planned from rotary zero, layer 1 would take the other IK solution
+  // (B mirrored, C half a turn back) and start with a reorientation.
+  auto n = [](double azimuth_deg) {
+    const double t = deg_to_rad(30.0), a = deg_to_rad(azimuth_deg);
+    return fmt::format("I{:.6f} J{:.6f} K{:.6f}", std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+  };
+  std::string text = "M83\n;LAYER:0\nG0 X-50 Y0 Z0.2 " + n(0) + "\n";
+  for (int i = 1; i <= 100; ++i) text += fmt::format("G1 X{} Y0 Z0.2 {} E0.03 F1200\n", i - 50, n(1.8 * i));
+  text += ";LAYER:1\nG0 X-50 Y5 Z0.4\n";
+  for (int i = 1; i <= 20; ++i) text += fmt::format("G1 X{} Y5 Z0.4 E0.03\n", i - 50);
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  const std::string out = c.convert(text);
+  EXPECT_EQ(c.report().skipped_segments, 0u);
+  std::vector<std::string> lines;
+  const auto bc = rotary_state(out, lines);
+  std::size_t marker = 0;
+  while (marker < lines.size() && lines[marker] != ";LAYER:1") ++marker;
+  ASSERT_LT(marker, lines.size());
+  ASSERT_GT(std::abs(bc[marker][1]), 170.0) << "layer 0 did not wind C half a turn";
+  std::size_t first = marker + 1;
+  while (first < lines.size() && lines[first].rfind("G", 0) != 0) ++first;
+  ASSERT_LT(first, lines.size());
+  for (int a = 0; a < 2; ++a)
+    EXPECT_LT(std::abs(bc[first][std::size_t(a)] - bc[marker][std::size_t(a)]), 2.0)
+        << "layer 1's first move " << lines[first] << " does not continue from the last pose";
 }
 
 }  // namespace
