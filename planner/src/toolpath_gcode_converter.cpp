@@ -213,6 +213,19 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
   const std::size_t base = next_id_;
   std::vector<std::size_t> waypoint_line;         // local index -> input line
   Toolpath* run = nullptr;
+  // The dialect carries no thickness: beads (for collision checking) are 0.2 mm by the default width.
+  auto add_waypoint = [&](const Vec3& position, const Vec3& orientation, std::size_t line) {
+    Waypoint w;
+    w.position_mm = position;
+    w.orientation = orientation;
+    w.id = base + waypoint_line.size();
+    w.source_line = std::uint32_t(line);
+    w.thickness_mm = 0.2;
+    w.width_mm = profile_.default_width_mm;
+    run->waypoints.push_back(w);
+    waypoint_line.push_back(line);
+    return waypoint_line.size() - 1;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const ToolpathLine& l = unit_[i].line;
     const bool moving = (l.kind == ToolpathLineKind::move && l.moves) || l.kind == ToolpathLineKind::relative_move ||
@@ -227,30 +240,10 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       layer.support = l.tool != 0 && l.tool == profile_.support_tool;
       job.layers.push_back(std::move(layer));
       run = &job.layers.back().toolpaths.emplace_back();
-      Waypoint s;
-      s.position_mm = l.from_mm;
-      s.orientation = l.from_orientation;
-      s.id = base + waypoint_line.size();
-      s.source_line = std::uint32_t(l.line);
-      start_id[i] = waypoint_line.size();
-      waypoint_line.push_back(l.line);
-      run->waypoints.push_back(s);
+      start_id[i] = add_waypoint(l.from_mm, l.from_orientation, l.line);
     }
-    Waypoint w;
-    w.position_mm = l.to_mm;
-    w.orientation = l.orientation;
-    w.id = base + waypoint_line.size();
-    w.source_line = std::uint32_t(l.line);
-    target_id[i] = waypoint_line.size();
-    waypoint_line.push_back(l.line);
-    run->waypoints.push_back(w);
+    target_id[i] = add_waypoint(l.to_mm, l.orientation, l.line);
   }
-  for (Layer& layer : job.layers)
-    for (Toolpath& path : layer.toolpaths)
-      for (Waypoint& w : path.waypoints) {
-        w.thickness_mm = 0.2;
-        w.width_mm = profile_.default_width_mm;
-      }
   report_.toolpaths += job.layers.size();
   report_.waypoints += waypoint_line.size();
   next_id_ += waypoint_line.size();
