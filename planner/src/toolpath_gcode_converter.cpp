@@ -267,7 +267,7 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       Layer printed;
       for (const Layer& run_layer : job.layers) printed.toolpaths.push_back(run_layer.toolpaths.front());
       printed_.layers.push_back(std::move(printed));
-      model.emplace(profile_, collision_->head, collision_->platform, printed_);
+      model.emplace(profile_, *collision_, printed_);
       checker.emplace(*model);
       unit_settings.validity = &*checker;
       unit_settings.motion = &*checker;
