@@ -65,7 +65,16 @@ ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& he
 }
 
 bool ExactCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
-  const HeadShape& head = swept ? model_.swept_head() : model_.head();
+  return swept ? inflated_pose_free(q, tool, order_limit, 0) : free_with(model_.head(), q, tool, order_limit);
+}
+
+bool ExactCollisionChecker::inflated_pose_free(const AxisConfig& q, int tool, std::size_t order_limit,
+                                               std::size_t level) const {
+  return free_with(model_.inflated_head(level), q, tool, order_limit);
+}
+
+bool ExactCollisionChecker::free_with(const HeadShape& head, const AxisConfig& q, int tool,
+                                      std::size_t order_limit) const {
   const Eigen::Isometry3d to_part = model_.head_to_part(q, tool);
   const Obstacles o = near(head, to_part, order_limit);
   return !head_collides(head, to_part, o.beads, o.triangles) &&
@@ -85,11 +94,10 @@ double ExactCollisionChecker::penetration_mm(const CandidatePose& pose) const {
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
-  const std::vector<AxisConfig> steps = model_.substeps(from.axes, to.axes, to.tool);
-  if (steps.empty()) return false;
-  for (const AxisConfig& q : steps)
-    if (!pose_free(q, to.tool, limit, true)) return false;
-  return true;
+  return model_.sweep_free(from.axes, to.axes, to.tool, [&](const AxisConfig& q, double inflation_mm) {
+    const auto level = model_.level_for(inflation_mm);
+    return level && inflated_pose_free(q, to.tool, limit, *level);
+  });
 }
 
 }  // namespace maam

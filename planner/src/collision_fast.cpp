@@ -192,13 +192,15 @@ struct FastCollisionChecker::Impl {
       }
       frame_mesh->endModel();
     }
-    head_fcl = to_fcl(model.head().hull);
-    swept_fcl = to_fcl(model.swept_head().hull);
-    for (const HeadShape* shape : {&model.head(), &model.swept_head()}) {
-      auto& rays = shape == &model.head() ? head_rays : swept_rays;
+    // Shape 0 is the head, shape 1 + k the head at the model's inflation level k.
+    shapes.push_back(&model.head());
+    for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) shapes.push_back(&model.inflated_head(k));
+    for (const HeadShape* shape : shapes) {
+      convexes.push_back(to_fcl(shape->hull));
+      auto& ends = rays.emplace_back();
       const auto& v = shape->hull.vertices;
       const std::size_t n = std::min<std::size_t>(kRays, v.size());
-      for (std::size_t k = 0; k < n; ++k) rays.push_back(v[k * v.size() / n]);
+      for (std::size_t k = 0; k < n; ++k) ends.push_back(v[k * v.size() / n]);
     }
   }
 
@@ -353,12 +355,12 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  bool fcl_collides(bool swept, const Eigen::Isometry3d& to_part, const Window& w) const {
-    const fcl::Convexd& head = swept ? *swept_fcl : *head_fcl;
+  bool fcl_collides(std::size_t which, const Eigen::Isometry3d& to_part, const Window& w) const {
+    const fcl::Convexd& head = *convexes[which];
     const fcl::Transform3d tf_head(to_part.matrix());
     fcl::CollisionRequestd request;
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
-    const HeadShape& shape = swept ? model.swept_head() : model.head();
+    const HeadShape& shape = *shapes[which];
     for (const Bead* b : w.beads) {
       if (bead_separated(shape, placed(*b, to_head))) continue;
       if (fcl_bead_collides(head, tf_head, *b, request)) return true;
@@ -382,13 +384,13 @@ struct FastCollisionChecker::Impl {
 
   //! The parts fixed in the frame are few and static: a sphere against their box first, FCL on
   //! their BVH after.
-  bool frame_free(const AxisConfig& q, int tool, bool swept) const {
+  bool frame_free(const AxisConfig& q, int tool, std::size_t which) const {
     if (!frame_mesh) return true;
-    const HeadShape& shape = swept ? model.swept_head() : model.head();
+    const HeadShape& shape = *shapes[which];
     const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
     if (frame_clear(to_machine * shape.centre_mm, shape.bounding_radius_mm)) return true;
     ++stats.passed_exact;
-    const fcl::Convexd& head = swept ? *swept_fcl : *head_fcl;
+    const fcl::Convexd& head = *convexes[which];
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     if (fcl::collide(&head, fcl::Transform3d(to_machine.matrix()), frame_mesh.get(), fcl::Transform3d::Identity(),
@@ -398,25 +400,26 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  bool pose_free(const AxisConfig& q, int tool, std::size_t limit, bool swept) const {
+  //! The head (shape 0) or an inflated head (1 + level) at q against obstacles of order <= limit.
+  bool pose_free(const AxisConfig& q, int tool, std::size_t limit, std::size_t which) const {
     ++stats.pose_checks;
-    if (!frame_free(q, tool, swept)) return false;
+    if (!frame_free(q, tool, which)) return false;
     activate(limit);
-    const HeadShape& shape = swept ? model.swept_head() : model.head();
+    const HeadShape& shape = *shapes[which];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Vec3 centre = to_part * shape.centre_mm;
     if (!any_within(centre, shape.bounding_radius_mm, limit, nullptr)) {
       ++stats.decided_free_early;
       return true;
     }
-    if (ray_proves_collision(shape, swept ? swept_rays : head_rays, to_part, limit)) {
+    if (ray_proves_collision(shape, rays[which], to_part, limit)) {
       ++stats.decided_colliding_early;
       return false;
     }
     Window w;
     any_within(centre, shape.bounding_radius_mm, limit, &w);
     ++stats.passed_exact;
-    if (fcl_collides(swept, to_part, w)) {
+    if (fcl_collides(which, to_part, w)) {
       ++stats.confirmed_colliding;
       return false;
     }
@@ -433,10 +436,11 @@ struct FastCollisionChecker::Impl {
   std::vector<RTCGeometry> point_instances;
   std::vector<BeadSpan> spans;
   std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
-  std::shared_ptr<fcl::Convexd> head_fcl, swept_fcl;
+  std::vector<const HeadShape*> shapes;
+  std::vector<std::shared_ptr<fcl::Convexd>> convexes;  //!< per shape
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> frame_mesh;  //!< null without parts fixed in the frame
   Vec3 frame_lo = Vec3::Zero(), frame_hi = Vec3::Zero();
-  std::vector<Vec3> head_rays, swept_rays;  //!< ray ends in the head frame
+  std::vector<std::vector<Vec3>> rays;    //!< per shape: ray ends in the head frame
   mutable std::size_t active_layer = kNone;
   mutable CollisionStats stats;
 };
@@ -447,11 +451,11 @@ FastCollisionChecker::~FastCollisionChecker() = default;
 const CollisionStats& FastCollisionChecker::stats() const { return impl_->stats; }
 
 bool FastCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
-  return impl_->pose_free(q, tool, order_limit, swept);
+  return impl_->pose_free(q, tool, order_limit, swept ? 1 : 0);
 }
 
 bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
-  return impl_->pose_free(pose.axes, pose.tool, pose.waypoint->id, false);
+  return impl_->pose_free(pose.axes, pose.tool, pose.waypoint->id, 0);
 }
 
 double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
@@ -467,10 +471,10 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
   for (const Bead* b : w.beads) {
     Impl::Window one;
     one.beads.push_back(b);
-    if (impl_->fcl_collides(false, to_part, one)) touching.beads.push_back(b);
+    if (impl_->fcl_collides(0, to_part, one)) touching.beads.push_back(b);
   }
   double depth = head_penetration_mm(shape, to_part, touching.beads, touching.triangles);
-  if (!impl_->frame_free(pose.axes, pose.tool, false)) {
+  if (!impl_->frame_free(pose.axes, pose.tool, 0)) {
     std::vector<const std::array<Vec3, 3>*> frame;
     for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
     depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame));
@@ -483,25 +487,22 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   ++m.stats.edge_checks;
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
   const CollisionModel& model = m.model;
-  const AxisConfig b = model.unwrap_to(from.axes, to.axes);
-  const std::vector<AxisConfig> steps = model.substeps(from.axes, b, to.tool);
-  if (steps.empty()) return false;
-  // Every inflated sub-step head lies within R + D/2 of the centre at the middle of the move.
-  AxisConfig mid;
-  mid.linear_mm = 0.5 * (from.axes.linear_mm + b.linear_mm);
-  for (std::size_t a = 0; a < 2; ++a) mid.rotary_rad[a] = 0.5 * (from.axes.rotary_rad[a] + b.rotary_rad[a]);
-  const HeadShape& shape = model.swept_head();
-  const double d = model.motion_bound_mm(from.axes, b, to.tool);
+  const HeadShape& head = model.head();
   m.activate(limit);
-  if (m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d) &&
-      !m.any_within(model.head_to_part(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d, limit,
-                    nullptr)) {
-    ++m.stats.edges_free_early;
-    return true;
-  }
-  for (const AxisConfig& q : steps)
-    if (!m.pose_free(q, to.tool, limit, true)) return false;
-  return true;
+  bool whole = true;  // the first interval asked about is the whole move
+  return model.sweep_free(from.axes, to.axes, to.tool, [&](const AxisConfig& q, double inflation) {
+    const bool first = whole;
+    whole = false;
+    // Nothing within the head's sphere grown by the inflation: every pose of the interval is free.
+    const Eigen::Isometry3d to_part = model.head_to_part(q, to.tool);
+    if (m.frame_clear(model.head_to_machine(q, to.tool) * head.centre_mm, head.bounding_radius_mm + inflation) &&
+        !m.any_within(to_part * head.centre_mm, head.bounding_radius_mm + inflation, limit, nullptr)) {
+      if (first) ++m.stats.edges_free_early;
+      return true;
+    }
+    const auto level = model.level_for(inflation);
+    return level && m.pose_free(q, to.tool, limit, 1 + *level);
+  });
 }
 
 }  // namespace maam

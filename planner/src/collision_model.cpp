@@ -28,6 +28,13 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
   if (!(settings.sweep_inflation_mm > 0.0)) throw std::invalid_argument("collision: sweep inflation must be > 0");
   head_ = make_head_shape(head_mesh, profile.tip_clearance_mm);
   swept_ = inflate_head_shape(head_, settings.sweep_inflation_mm);
+  if (!(settings.min_sweep_inflation_mm > 0.0 && settings.min_sweep_inflation_mm <= settings.sweep_inflation_mm))
+    throw std::invalid_argument("collision: the minimum sweep inflation must be in (0, sweep inflation]");
+  for (double e = settings.sweep_inflation_mm;; e *= 0.5) {
+    levels_.push_back(e);
+    inflated_.push_back(inflate_head_shape(head_, e));
+    if (e * 0.5 < settings.min_sweep_inflation_mm * (1.0 - 1e-9)) break;
+  }
   for (const RotaryAxis& axis : profile.rotary) pivot_sum_mm_ += axis.pivot_mm.norm();
 
   for (std::size_t l = 0; l < job.layers.size(); ++l) {
@@ -87,6 +94,32 @@ Eigen::Isometry3d CollisionModel::head_to_machine(const AxisConfig& q, int tool)
   Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();
   tip.translate(profile_.tools[std::size_t(tool)].offset_mm);
   return chain_.head_to_machine(q) * tip;
+}
+
+std::optional<std::size_t> CollisionModel::level_for(double inflation_mm) const {
+  if (inflation_mm > levels_.front()) return std::nullopt;
+  std::size_t k = 0;
+  while (k + 1 < levels_.size() && levels_[k + 1] >= inflation_mm) ++k;
+  return k;
+}
+
+bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in, int tool,
+                                const std::function<bool(const AxisConfig&, double)>& free) const {
+  const AxisConfig to = unwrap_to(from, to_in);
+  int budget = settings_.max_substeps;
+  const double floor = levels_.back();
+  // Depth first, start to end: the first colliding stretch ends the search.
+  auto rec = [&](auto&& self, const AxisConfig& a, const AxisConfig& b) -> bool {
+    AxisConfig mid;
+    mid.linear_mm = 0.5 * (a.linear_mm + b.linear_mm);
+    for (std::size_t k = 0; k < 2; ++k) mid.rotary_rad[k] = 0.5 * (a.rotary_rad[k] + b.rotary_rad[k]);
+    const double e = 0.5 * motion_bound_mm(a, b, tool);
+    if (--budget < 0) return false;
+    if (free(mid, e)) return true;
+    if (e <= floor) return false;
+    return self(self, a, mid) && self(self, mid, b);
+  };
+  return rec(rec, from, to);
 }
 
 AxisConfig CollisionModel::unwrap_to(const AxisConfig& from, const AxisConfig& to) const {

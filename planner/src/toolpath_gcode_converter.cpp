@@ -339,8 +339,9 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       case ToolpathLineKind::layer:
         if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
         raw();
-        // A host line with its own F changes the firmware's modal feed.
-        if (l.text.find('F') != std::string_view::npos) words_.forget_feed();
+        // A host command with its own F changes the firmware's modal feed (a comment does not: the
+        // engine's header, full of them, may arrive late).
+        if (l.text.substr(0, l.text.find(';')).find('F') != std::string_view::npos) words_.forget_feed();
         continue;
       case ToolpathLineKind::malformed:
         note(out, l.line, fmt::format("not used ({}): {}", l.message, l.text));

@@ -109,10 +109,10 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
     // The sweep from wherever the machine stood before the line: the previous extruding move's
     // end, or after a travel the pose the path resumes in.
     ++out.edges;
-    const std::vector<AxisConfig> steps = model.substeps(axes[s.line - 1], q, s.tool);
-    bool edge_free = !steps.empty();
-    for (const AxisConfig& step : steps)
-      if (edge_free && !exact.pose_free(step, s.tool, id, true)) edge_free = false;
+    const bool edge_free = model.sweep_free(axes[s.line - 1], q, s.tool, [&](const AxisConfig& x, double inflation) {
+      const auto level = model.level_for(inflation);
+      return level && exact.inflated_pose_free(x, s.tool, id, *level);
+    });
     if (!edge_free && out.colliding_edges++ == 0 && out.colliding_poses == 0) out.first_colliding_line = s.line;
   }
   return out;

@@ -23,6 +23,8 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
 
   //! The head (inflated for edge sub-steps when `swept`) at `q` against obstacles of order <= limit.
   bool pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const;
+  //! The head inflated by the model's inflation level `level`.
+  bool inflated_pose_free(const AxisConfig& q, int tool, std::size_t order_limit, std::size_t level) const;
 
  private:
   struct Obstacles {
@@ -32,6 +34,8 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
   //! Beads of order <= limit whose box meets the head's box at that placement, and every
   //! platform triangle.
   Obstacles near(const HeadShape& head, const Eigen::Isometry3d& head_to_part, std::size_t order_limit) const;
+
+  bool free_with(const HeadShape& head, const AxisConfig& q, int tool, std::size_t order_limit) const;
 
   const CollisionModel& model_;
   double cell_mm_ = 4.0;

@@ -6,6 +6,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "maam/bead.hpp"
@@ -22,6 +24,9 @@ struct CollisionSettings {
   //! checked with the head inflated by it [mm].
   double sweep_inflation_mm = 0.2;
   int max_substeps = 20000;               //!< an edge needing more is treated as colliding
+  //! The adaptive sweep halves a colliding interval down to this inflation before it calls the
+  //! move colliding: a sweep passing within this of material counts as a collision [mm].
+  double min_sweep_inflation_mm = 0.0125;
 };
 
 //! The counters the report carries.
@@ -59,6 +64,12 @@ class CollisionModel {
 
   const HeadShape& head() const { return head_; }
   const HeadShape& swept_head() const { return swept_; }
+  //! Inflation levels of the adaptive sweep: sweep_inflation_mm halved down to the minimum.
+  const std::vector<double>& inflation_levels() const { return levels_; }
+  //! The head inflated by inflation_levels()[level].
+  const HeadShape& inflated_head(std::size_t level) const { return inflated_[level]; }
+  //! The finest level whose inflation covers `inflation_mm`; none when it exceeds the coarsest.
+  std::optional<std::size_t> level_for(double inflation_mm) const;
   const std::vector<Bead>& beads() const { return beads_; }  //!< sorted by order
   //! Platform and table parts, part frame.
   const std::vector<std::array<Vec3, 3>>& platform() const { return platform_; }
@@ -76,6 +87,12 @@ class CollisionModel {
   //! Poses of the sub-steps of the straight machine move from `from` to `to` (both ends included;
   //! continuous axes take the shorter way). Empty when more than max_substeps would be needed.
   std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
+  //! Whether the straight machine move is free, by bisection: an interval whose motion bound is
+  //! D is free when `free(middle pose, D / 2)` proves the head inflated by D / 2 there free (every
+  //! pose of the interval lies within that of it); else it is halved, down to the minimum
+  //! inflation, where it counts as colliding, as does a move needing more than max_substeps checks.
+  bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool,
+                  const std::function<bool(const AxisConfig&, double inflation_mm)>& free) const;
   //! Bound on how far any head point moves relative to the part during that move [mm].
   double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
   //! `to` with continuous axes unwrapped next to `from`.
@@ -87,6 +104,8 @@ class CollisionModel {
   CollisionSettings settings_;
   HeadShape head_;
   HeadShape swept_;
+  std::vector<double> levels_;
+  std::vector<HeadShape> inflated_;
   std::vector<Bead> beads_;
   std::vector<std::array<Vec3, 3>> platform_;
   std::vector<std::array<Vec3, 3>> frame_;
