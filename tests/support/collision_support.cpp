@@ -35,8 +35,7 @@ std::vector<CollisionFixtureCase> collision_fixture_cases() {
           {"overhang", [] { return make_overhang(); }}};
 }
 
-CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride) {
-  const MachineProfile profile = load_machine_profile(resolve_machine_profile(options.machine));
+PrintJob read_job(const PipelineOptions& options, const MachineProfile& profile) {
   WaypointReaderOptions reader;
   reader.up_axis = options.up_axis;
   reader.default_width_mm = profile.default_width_mm;
@@ -49,7 +48,12 @@ CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::s
   thickness.min_mm = profile.thickness_min_mm;
   thickness.max_mm = profile.thickness_max_mm;
   assign_layer_thickness(job, thickness, options.up_axis == UpAxis::y);
-  return recheck_collisions(job, profile, gcode, stride);
+  return job;
+}
+
+CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride) {
+  const MachineProfile profile = load_machine_profile(resolve_machine_profile(options.machine));
+  return recheck_collisions(read_job(options, profile), profile, gcode, stride);
 }
 
 CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& profile, const std::string& gcode,

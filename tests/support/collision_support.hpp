@@ -28,6 +28,9 @@ struct CollisionRecheck {
   std::size_t unmatched = 0;              //!< move ends that match no input waypoint
 };
 
+//! The input read as the pipeline reads it (waypoints, then thickness from the layer surfaces).
+PrintJob read_job(const PipelineOptions& options, const MachineProfile& profile);
+
 //! Re-reads the input as the pipeline does (waypoints, thickness), takes the machine axes of each
 //! extruding move from the G-code words, and checks every `stride`-th move's end pose and sweep
 //! with the brute-force exact checker against the material printed before it.
