@@ -32,9 +32,10 @@ bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
   return pose_free(pose.axes, pose.tool, pose.waypoint->id, false);
 }
 
-double ExactCollisionChecker::penetration_mm(const CandidatePose& pose) const {
+double ExactCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
   const Obstacles o = everything_before(model_, pose.waypoint->id);
-  return head_penetration_mm(model_.head(), model_.head_to_part(pose.axes, pose.tool), o.beads, o.triangles);
+  return head_penetration_mm(model_.head(), model_.head_to_part(pose.axes, pose.tool), o.beads, o.triangles,
+                             stop_above_mm);
 }
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {

@@ -387,22 +387,26 @@ bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
   return impl_->pose_free(pose.axes, pose.tool, pose.waypoint->id, false);
 }
 
-double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
+double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
   const std::size_t limit = pose.waypoint->id;
   impl_->activate(limit);
   const Eigen::Isometry3d to_part = impl_->model.head_to_part(pose.axes, pose.tool);
   const HeadShape& shape = impl_->model.head();
   Impl::Window w;
   impl_->any_within(to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
-  // The depth search is costly: only beads FCL finds in contact take part in it.
-  Impl::Window touching;
-  touching.triangles = w.triangles;
+  // FCL tells which beads are in contact, so the costly contact search is skipped for them; the
+  // depth is known bead by bead and the ranking needs no more once it passes the bound.
+  double depth = head_penetration_mm(shape, to_part, {}, w.triangles, stop_above_mm);
+  std::vector<const Bead*> one(1);
   for (const Bead* b : w.beads) {
-    Impl::Window one;
-    one.beads.push_back(b);
-    if (impl_->fcl_collides(false, to_part, one)) touching.beads.push_back(b);
+    if (depth > stop_above_mm) break;
+    Impl::Window single;
+    single.beads.push_back(b);
+    if (!impl_->fcl_collides(false, to_part, single)) continue;
+    one[0] = b;
+    depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
   }
-  return head_penetration_mm(shape, to_part, touching.beads, touching.triangles);
+  return depth;
 }
 
 bool FastCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {

@@ -180,23 +180,28 @@ bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part,
 
 double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_to_part,
                            const std::vector<const Bead*>& beads,
-                           const std::vector<const std::array<Vec3, 3>*>& triangles) {
+                           const std::vector<const std::array<Vec3, 3>*>& triangles, double stop_above_mm,
+                           bool beads_in_contact) {
   const Local local(head_to_part);
   double depth = 0.0;
   for (const Bead* bead : beads) {
     const Vec3 a = local(bead->a_mm), b = local(bead->b_mm);
     const double r = bead->radius_mm;
-    if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
+    if (!beads_in_contact) {
+      if (!bead_near(head, a, b, r) || beyond_a_face(head.hull, a, b, r)) continue;
+      if (segment_signed_distance(head.hull, a, b, r) > r) continue;  // not in contact
+    }
     // The face-plane bound equals the signed distance wherever the bead's axis is inside the head,
     // and is below it outside: exact for deep contact, an upper bound on the depth of shallow
     // contact. It only ranks variants, and costs a fraction of the full search.
-    if (segment_signed_distance(head.hull, a, b, r) > r) continue;  // not in contact
     depth = std::max(depth, r - segment_plane_bound(head.hull, a, b));
+    if (depth > stop_above_mm) return depth;  // already ranked below the best candidate
   }
   for (const auto* t : triangles) {
     const Vec3 a = local((*t)[0]), b = local((*t)[1]), c = local((*t)[2]);
     if (triangle_near(head, a, b, c) && triangle_intersects(head.hull, a, b, c))
       depth = std::max(depth, triangle_depth(head.hull, a, b, c));
+    if (depth > stop_above_mm) return depth;
   }
   return depth;
 }

@@ -278,8 +278,10 @@ class Planner {
     }
     double best_depth = std::numeric_limits<double>::infinity();
     std::optional<CandidateNode> best;
+    // Branch and bound: a candidate is dropped as soon as it is known to go deeper than the best
+    // so far (the waypoint's own poses, first in the list, usually set a low bound).
     for (const CandidateNode& node : colliding) {
-      const double depth = settings_.validity->penetration_mm(pose(w, node, tool));
+      const double depth = settings_.validity->penetration_mm(pose(w, node, tool), best_depth);
       if (depth < best_depth) best_depth = depth, best = node;
     }
     summary.unavoidable.push_back({l, w.id, best ? best_depth : 0.0, vs.skip_unavoidable || !best});

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 
 #include "maam/kinematics.hpp"
 #include "maam/waypoint.hpp"
@@ -22,8 +23,11 @@ class ValidityChecker {
   virtual ~ValidityChecker() = default;
   virtual bool is_valid(const CandidatePose& pose) const = 0;
   //! How deep the head goes into the obstacles in this pose [mm]; 0 when free. Ranks the
-  //! variants of a waypoint that has no free one.
-  virtual double penetration_mm(const CandidatePose& pose) const = 0;
+  //! variants of a waypoint that has no free one. Once the depth is known to exceed
+  //! `stop_above_mm` the search may stop: the result is then some value above it (a ranking
+  //! bound), exact otherwise.
+  virtual double penetration_mm(const CandidatePose& pose,
+                                double stop_above_mm = std::numeric_limits<double>::infinity()) const = 0;
 };
 
 //! Decides whether the head's sweep between two poses is free.

@@ -12,7 +12,8 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
   explicit ExactCollisionChecker(const CollisionModel& model) : model_(model) {}
 
   bool is_valid(const CandidatePose& pose) const override;
-  double penetration_mm(const CandidatePose& pose) const override;
+  double penetration_mm(const CandidatePose& pose,
+                        double stop_above_mm = std::numeric_limits<double>::infinity()) const override;
   bool check_motion(const CandidatePose& from, const CandidatePose& to) const override;
 
   //! The head (inflated for edge sub-steps when `swept`) at `q` against obstacles of order <= limit.

@@ -21,7 +21,8 @@ class FastCollisionChecker : public ValidityChecker, public MotionValidator {
   FastCollisionChecker& operator=(const FastCollisionChecker&) = delete;
 
   bool is_valid(const CandidatePose& pose) const override;
-  double penetration_mm(const CandidatePose& pose) const override;
+  double penetration_mm(const CandidatePose& pose,
+                        double stop_above_mm = std::numeric_limits<double>::infinity()) const override;
   bool check_motion(const CandidatePose& from, const CandidatePose& to) const override;
 
   bool pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const;

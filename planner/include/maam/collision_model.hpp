@@ -6,6 +6,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <vector>
 
 #include "maam/collision.hpp"
@@ -98,9 +100,13 @@ bool bead_separated(const HeadShape& head, const Vec3& a_head, const Vec3& b_hea
 //! Exact test of one placed head against given obstacles (head frame -> part frame transform).
 bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part, const std::vector<const Bead*>& beads,
                    const std::vector<const std::array<Vec3, 3>*>& triangles);
-//! Deepest penetration of the head into those obstacles [mm] (0 when free).
+//! Deepest penetration of the head into those obstacles [mm] (0 when free). Stops at the first
+//! obstacle deeper than `stop_above_mm` and returns its depth. `beads_in_contact`: the caller has
+//! already found every bead in contact (the contact search is skipped).
 double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_to_part,
                            const std::vector<const Bead*>& beads,
-                           const std::vector<const std::array<Vec3, 3>*>& triangles);
+                           const std::vector<const std::array<Vec3, 3>*>& triangles,
+                           double stop_above_mm = std::numeric_limits<double>::infinity(),
+                           bool beads_in_contact = false);
 
 }  // namespace maam
