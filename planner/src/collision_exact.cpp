@@ -40,11 +40,8 @@ double ExactCollisionChecker::penetration_mm(const CandidatePose& pose, double s
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
-  const std::vector<AxisConfig> steps = model_.substeps(from.axes, to.axes, to.tool);
-  if (steps.empty()) return false;
-  for (const AxisConfig& q : steps)
-    if (!pose_free(q, to.tool, limit, true)) return false;
-  return true;
+  return model_.sweep_free(from.axes, to.axes, to.tool, nullptr,
+                           [&](const AxisConfig& q) { return pose_free(q, to.tool, limit, true); });
 }
 
 }  // namespace maam

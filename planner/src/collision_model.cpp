@@ -28,7 +28,14 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
   if (!(settings.sweep_inflation_mm > 0.0)) throw std::invalid_argument("collision: sweep inflation must be > 0");
   head_ = make_head_shape(head_mesh, profile.tip_clearance_mm);
   swept_ = inflate_head_shape(head_, settings.sweep_inflation_mm);
-  for (const RotaryAxis& axis : profile.rotary) pivot_sum_mm_ += axis.pivot_mm.norm();
+  // A head point reaches the part frame through the head-side rotations (the last listed first),
+  // the linear axes, then the table-side ones (the first listed, nearest the base, first).
+  std::size_t placed = 0;
+  for (std::size_t a = 2; a-- > 0;)
+    if (profile.rotary[a].side == AxisSide::head) inner_first_[placed++] = a;
+  for (std::size_t a = 0; a < 2; ++a)
+    if (profile.rotary[a].side == AxisSide::table) inner_first_[placed++] = a;
+  for (std::size_t a = 0; a < 2; ++a) linear_inside_[a] = profile.rotary[a].side == AxisSide::table;
 
   for (std::size_t l = 0; l < job.layers.size(); ++l) {
     const Layer& layer = job.layers[l];
@@ -81,31 +88,96 @@ AxisConfig CollisionModel::unwrap_to(const AxisConfig& from, const AxisConfig& t
   return out;
 }
 
-double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
-  // A head point z moves relative to the part at most |dL| plus, per rotary axis, |dtheta| times
-  // its distance from that axis; that distance is below |L| + |tool| + reach + 2 sum |pivot|.
-  const AxisConfig to = unwrap_to(from, to_in);
-  const double reach = std::max(head_.reach_mm, swept_.reach_mm) + profile_.tools[std::size_t(tool)].offset_mm.norm();
-  const double lever = std::max(from.linear_mm.norm(), to.linear_mm.norm()) + reach + 2.0 * pivot_sum_mm_;
-  double d = (to.linear_mm - from.linear_mm).norm();
-  for (std::size_t a = 0; a < 2; ++a) d += std::abs(to.rotary_rad[a] - from.rotary_rad[a]) * lever;
-  return d;
+namespace {
+
+//! `x` turned by `angle` about the axis' zero-pose line (Rodrigues, right-handed).
+Vec3 turned(const RotaryAxis& axis, double angle, const Vec3& x) {
+  if (angle == 0.0) return x;
+  const Vec3& k = axis.direction;
+  const Vec3 v = x - axis.pivot_mm;
+  const double s = std::sin(angle), c = std::cos(angle);
+  return axis.pivot_mm + c * v + s * k.cross(v) + (1.0 - c) * k.dot(v) * k;
 }
 
-std::vector<AxisConfig> CollisionModel::substeps(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
-  const AxisConfig to = unwrap_to(from, to_in);
-  const double d = motion_bound_mm(from, to, tool);
-  // Every pose in between lies within d / (2N) of a sample: the inflation covers it.
-  const double steps = std::ceil(d / (2.0 * settings_.sweep_inflation_mm));
-  if (steps > double(settings_.max_substeps)) return {};
-  const int n = std::max(1, int(steps));
-  std::vector<AxisConfig> out(std::size_t(n) + 1);
-  for (int k = 0; k <= n; ++k) {
-    const double t = double(k) / double(n);
-    AxisConfig& q = out[std::size_t(k)];
-    q.linear_mm = from.linear_mm + t * (to.linear_mm - from.linear_mm);
-    for (std::size_t a = 0; a < 2; ++a) q.rotary_rad[a] = from.rotary_rad[a] + t * (to.rotary_rad[a] - from.rotary_rad[a]);
+}  // namespace
+
+CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool) const {
+  SweepEnd e;
+  e.q = q;
+  const Vec3 centre = profile_.tools[std::size_t(tool)].offset_mm + swept_.centre_mm;  // carriage frame
+  const Vec3 machine = chain_.head_to_machine(q) * centre;
+  const auto& axes = profile_.rotary;
+  for (std::size_t j = 0; j < 2; ++j) {
+    // Axis j turns about its zero-pose line in the frame reached after the rotations (and, for a
+    // table axis, the linear move) that act on a head point before it.
+    Vec3 y;
+    if (axes[j].side == AxisSide::head) {
+      y = centre;
+      if (j == 0 && axes[1].side == AxisSide::head) y = turned(axes[1], q.rotary_rad[1], y);
+    } else {
+      y = machine;  // the table axis nearest the base turns the machine frame itself
+      if (j == 1 && axes[0].side == AxisSide::table) y = turned(axes[0], -q.rotary_rad[0], y);
+    }
+    const Vec3 r = y - axes[j].pivot_mm;
+    e.axis_distance_mm[j] = (r - r.dot(axes[j].direction) * axes[j].direction).norm();
   }
+  return e;
+}
+
+double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const {
+  // A head point's velocity relative to the part is the sum of each axis' contribution, each
+  // carried rigidly by the axes outside it: |dL| for the linear move and, per rotary axis, its
+  // rate times the point's distance from its line in its own frame. That distance is at most the
+  // bounding-sphere centre's distance at the nearer end of the move, plus the radius, plus what the
+  // centre moved in that frame since: at most half the summed contributions of the axes inside.
+  const double dl = (b.q.linear_mm - a.q.linear_mm).norm();
+  const double radius = swept_.bounding_radius_mm;
+  double inside = 0.0;  // speed bound of a head point in the current axis' frame, rotary part
+  double bound = dl;
+  for (const std::size_t j : inner_first_) {
+    const double turn = std::abs(b.q.rotary_rad[j] - a.q.rotary_rad[j]);
+    const double carried = inside + (linear_inside_[j] ? dl : 0.0);
+    const double lever = std::max(a.axis_distance_mm[j], b.axis_distance_mm[j]) + radius + 0.5 * carried;
+    inside += turn * lever;
+    bound += turn * lever;
+  }
+  return bound;
+}
+
+double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
+  return bound_between(sweep_end(from, tool), sweep_end(unwrap_to(from, to_in), tool));
+}
+
+bool CollisionModel::sweep_interval(const SweepEnd& a, const SweepEnd& b, double parent_bound, int tool,
+                                    const IntervalTest& interval_free, const LeafTest& leaf_free) const {
+  // Half of the parent's bound holds on each half too: taking the smaller one keeps the depth of
+  // the bisection within log2 of the step count the whole move's bound asks for.
+  const double d = std::min(bound_between(a, b), 0.5 * parent_bound);
+  AxisConfig mid;
+  mid.linear_mm = 0.5 * (a.q.linear_mm + b.q.linear_mm);
+  for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (a.q.rotary_rad[j] + b.q.rotary_rad[j]);
+  if (d <= 2.0 * settings_.sweep_inflation_mm) return leaf_free(mid);
+  if (interval_free && interval_free(mid, d)) return true;
+  const SweepEnd m = sweep_end(mid, tool);
+  return sweep_interval(a, m, d, tool, interval_free, leaf_free) &&
+         sweep_interval(m, b, d, tool, interval_free, leaf_free);
+}
+
+bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in, int tool,
+                                const IntervalTest& interval_free, const LeafTest& leaf_free) const {
+  const SweepEnd a = sweep_end(from, tool), b = sweep_end(unwrap_to(from, to_in), tool);
+  const double d = bound_between(a, b);
+  if (std::ceil(d / (2.0 * settings_.sweep_inflation_mm)) > double(settings_.max_substeps)) return false;
+  return sweep_interval(a, b, 2.0 * d, tool, interval_free, leaf_free);
+}
+
+std::vector<AxisConfig> CollisionModel::substeps(const AxisConfig& from, const AxisConfig& to, int tool) const {
+  std::vector<AxisConfig> out;
+  const bool ok = sweep_free(from, to, tool, nullptr, [&](const AxisConfig& q) {
+    out.push_back(q);
+    return true;
+  });
+  if (!ok) out.clear();
   return out;
 }
 

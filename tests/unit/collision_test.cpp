@@ -93,31 +93,102 @@ std::size_t case_count(std::size_t fallback) {
   return fallback;
 }
 
-TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMoves) {
-  const Scene s;
+//! Largest speed of a swept-head vertex along the move from a to b (unwrapped) between parameters
+//! t0 and t1, per unit of the whole move's parameter, from dense sampling.
+double sampled_speed(const CollisionModel& m, const AxisConfig& a, const AxisConfig& b, int tool, double t0,
+                     double t1) {
+  const int n = 200;
+  double fastest = 0.0;
+  auto at = [&](double t) {
+    AxisConfig q;
+    q.linear_mm = a.linear_mm + t * (b.linear_mm - a.linear_mm);
+    for (std::size_t j = 0; j < 2; ++j) q.rotary_rad[j] = a.rotary_rad[j] + t * (b.rotary_rad[j] - a.rotary_rad[j]);
+    return m.head_to_part(q, tool);
+  };
+  Eigen::Isometry3d prev = at(t0);
+  for (int k = 1; k <= n; ++k) {
+    const double t = t0 + (t1 - t0) * double(k) / n;
+    const Eigen::Isometry3d cur = at(t);
+    for (const Vec3& v : m.swept_head().hull.vertices)
+      fastest = std::max(fastest, (cur * v - prev * v).norm() / ((t1 - t0) / n));
+    prev = cur;
+  }
+  return fastest;
+}
+
+TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
+  // Table-table, head-head and mixed chains, both tools, whole moves and sub-intervals.
+  std::vector<MachineProfile> machines{test::reference_machine()};
+  for (const char* name : {"head_cb_rs274.json", "rrf_table_c_head_a.json", "linuxcnc_tcp_trunnion_ac.json"})
+    machines.push_back(load_machine_profile(std::string(MAAM_SOURCE_DIR "/machine_profiles/") + name));
+  const SampleModel sample = make_leaning_plate(12.0, 60.0);
   std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t mi = 0; mi < machines.size(); ++mi) {
+    MachineProfile& profile = machines[mi];
+    profile.tip_clearance_mm = 1.0;
+    const CollisionModel model(profile, make_head_mesh({}), make_platform_mesh({}), sample.job);
+    double tightest = 0.0;
+    for (int i = 0; i < 40; ++i) {
+      AxisConfig a, b;
+      for (int k = 0; k < 3; ++k) a.linear_mm[k] = 200 * u(rng) - 100, b.linear_mm[k] = a.linear_mm[k] + 20 * u(rng) - 10;
+      for (std::size_t j = 0; j < 2; ++j) {
+        a.rotary_rad[j] = 4 * u(rng) - 2;
+        b.rotary_rad[j] = a.rotary_rad[j] + (i % 2 ? 0.05 : 1.5) * (2 * u(rng) - 1);
+      }
+      const int tool = int(rng() % profile.tools.size());
+      const AxisConfig bb = model.unwrap_to(a, b);
+      const double whole = model.motion_bound_mm(a, b, tool);
+      const double speed = sampled_speed(model, a, bb, tool, 0.0, 1.0);
+      EXPECT_LE(speed, whole * (1.0 + 1e-6)) << "machine " << mi << " move " << i;
+      tightest = std::max(tightest, speed / whole);
+      // A part of the move, bounded from its own ends: the bound is per unit of that part.
+      const double t0 = 0.8 * u(rng), t1 = t0 + 0.2 * u(rng) + 1e-3;
+      AxisConfig p0, p1;
+      for (auto [t, q] : {std::pair{t0, &p0}, std::pair{t1, &p1}}) {
+        q->linear_mm = a.linear_mm + t * (bb.linear_mm - a.linear_mm);
+        for (std::size_t j = 0; j < 2; ++j) q->rotary_rad[j] = a.rotary_rad[j] + t * (bb.rotary_rad[j] - a.rotary_rad[j]);
+      }
+      EXPECT_LE(sampled_speed(model, p0, p1, tool, 0.0, 1.0), model.motion_bound_mm(p0, p1, tool) * (1.0 + 1e-6))
+          << "machine " << mi << " part of move " << i;
+    }
+    EXPECT_GT(tightest, 0.2) << "machine " << mi << ": the bound is far looser than the motion";
+  }
+}
+
+TEST(CollisionSweep, BisectionLeavesCoverTheMoveAtTheInflationsSpacing) {
+  const Scene s;
+  std::mt19937_64 rng(5);
   const auto wps = s.waypoints();
-  const HeadShape& h = s.collision->head();
-  for (int i = 0; i < 50; ++i) {
+  for (int i = 0; i < 20; ++i) {
     const AxisConfig a = random_pose(s, *wps[rng() % wps.size()], rng, 70);
     const AxisConfig b = random_pose(s, *wps[rng() % wps.size()], rng, 70);
+    const std::vector<AxisConfig> leaves = s.collision->substeps(a, b, 0);
     const double bound = s.collision->motion_bound_mm(a, b, 0);
+    const double steps = bound / (2.0 * s.collision->settings().sweep_inflation_mm);
+    if (steps > s.collision->settings().max_substeps) {
+      EXPECT_TRUE(leaves.empty());
+      continue;
+    }
+    ASSERT_FALSE(leaves.empty());
+    EXPECT_LE(double(leaves.size()), 2.0 * std::max(1.0, std::ceil(steps)));
+    // Every sampled pose of the move is within the inflation of some leaf pose, head point by point.
     const AxisConfig bb = s.collision->unwrap_to(a, b);
-    const int n = 400;
-    double moved = 0.0;
-    Eigen::Isometry3d prev = s.collision->head_to_part(a, 0);
-    for (int k = 1; k <= n; ++k) {
+    for (int k = 0; k <= 50; ++k) {
+      const double t = k / 50.0;
       AxisConfig q;
-      const double t = double(k) / n;
       q.linear_mm = a.linear_mm + t * (bb.linear_mm - a.linear_mm);
       for (std::size_t j = 0; j < 2; ++j) q.rotary_rad[j] = a.rotary_rad[j] + t * (bb.rotary_rad[j] - a.rotary_rad[j]);
-      const Eigen::Isometry3d cur = s.collision->head_to_part(q, 0);
-      double step = 0.0;
-      for (const Vec3& v : h.hull.vertices) step = std::max(step, (cur * v - prev * v).norm());
-      moved = std::max(moved, step * n);  // speed along the move, per unit parameter
-      prev = cur;
+      const Eigen::Isometry3d at = s.collision->head_to_part(q, 0);
+      double nearest = 1e300;
+      for (const AxisConfig& l : leaves) {
+        const Eigen::Isometry3d lt = s.collision->head_to_part(l, 0);
+        double worst = 0.0;
+        for (const Vec3& v : s.collision->head().hull.vertices) worst = std::max(worst, (at * v - lt * v).norm());
+        nearest = std::min(nearest, worst);
+      }
+      EXPECT_LE(nearest, s.collision->settings().sweep_inflation_mm * (1.0 + 1e-9)) << "move " << i << " t " << t;
     }
-    EXPECT_LE(moved, bound * (1.0 + 1e-6)) << "move " << i;
   }
 }
 

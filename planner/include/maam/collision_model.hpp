@@ -66,11 +66,25 @@ class CollisionModel {
 
   //! The head's frame (tip at the active tool's tip) in the part frame.
   Eigen::Isometry3d head_to_part(const AxisConfig& q, int tool) const;
-  //! Poses of the sub-steps of the straight machine move from `from` to `to` (both ends included;
-  //! continuous axes take the shorter way). Empty when more than max_substeps would be needed.
-  std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
-  //! Bound on how far any head point moves relative to the part during that move [mm].
+  //! Bound on how fast any point of the (swept) head moves relative to the part along the straight
+  //! machine move from `from` to `to` (continuous axes take the shorter way) [mm per unit of the
+  //! move's parameter]: between the poses at parameters t0 and t1 no head point moves more than
+  //! bound * |t1 - t0|.
   double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
+
+  //! The sweep of that move, cut by bisection: an interval with motion bound D <= 2 * sweep
+  //! inflation is a leaf, decided by the inflated head at its middle pose (every pose of the
+  //! interval lies within D / 2 of it), a longer one is halved. The move is free when every leaf
+  //! is; a move whose bound asks for more than max_substeps such steps counts as colliding.
+  //! `interval_free(mid, D)` may prove a whole non-leaf interval free (so all its leaves are): the
+  //! swept head at every leaf pose inside lies within D / 2 of its place at the middle pose `mid`.
+  //! `leaf_free(q)` decides the swept head at a leaf pose.
+  using IntervalTest = std::function<bool(const AxisConfig& mid, double bound_mm)>;
+  using LeafTest = std::function<bool(const AxisConfig& q)>;
+  bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool, const IntervalTest& interval_free,
+                  const LeafTest& leaf_free) const;
+  //! The leaf poses of that bisection, in order. Empty when the move counts as colliding.
+  std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
   //! `to` with continuous axes unwrapped next to `from`.
   AxisConfig unwrap_to(const AxisConfig& from, const AxisConfig& to) const;
 
@@ -83,7 +97,21 @@ class CollisionModel {
   std::vector<Bead> beads_;
   std::vector<std::array<Vec3, 3>> platform_;
   std::vector<std::size_t> layer_first_id_;
-  double pivot_sum_mm_ = 0.0;
+  //! Rotary axes from the one nearest the head out (the order their rotations act on a head point
+  //! on its way to the part frame), and whether the linear axes act before each.
+  std::array<std::size_t, 2> inner_first_{0, 1};
+  std::array<bool, 2> linear_inside_{true, true};
+
+  //! A pose with, per rotary axis, the distance of the swept head's bounding-sphere centre from
+  //! that axis, measured in the frame that axis turns about.
+  struct SweepEnd {
+    AxisConfig q;
+    std::array<double, 2> axis_distance_mm{0.0, 0.0};
+  };
+  SweepEnd sweep_end(const AxisConfig& q, int tool) const;
+  double bound_between(const SweepEnd& a, const SweepEnd& b) const;
+  bool sweep_interval(const SweepEnd& a, const SweepEnd& b, double parent_bound, int tool,
+                      const IntervalTest& interval_free, const LeafTest& leaf_free) const;
 };
 
 //! The profile's head and platform meshes; InputError names the profile field when one is missing.
