@@ -259,6 +259,18 @@ struct FastCollisionChecker::Impl {
     return q.found;
   }
 
+  //! Whether no obstacle of order <= limit comes within the shape's spheres, each grown by `grow`:
+  //! then the placed shape (and anything within `grow` of it) is free. The single sphere first (one
+  //! query settles most poses), then the slab spheres from the tip up, unless the growth makes them
+  //! as wide as it.
+  bool spheres_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
+    if (!any_within(to_part * shape.centre_mm, shape.bounding_radius_mm + grow, limit, nullptr)) return true;
+    if (shape.spheres.empty() || grow > 0.5 * shape.bounding_radius_mm) return false;
+    for (const Sphere& s : shape.spheres)
+      if (any_within(to_part * s.centre_mm, s.radius_mm + grow, limit, nullptr)) return false;
+    return true;
+  }
+
   //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
   //! double precision a little inside the obstacle, proves a collision.
   bool ray_proves_collision(const HeadShape& shape, const std::vector<Vec3>& ends, const Eigen::Isometry3d& to_part,
@@ -340,18 +352,31 @@ struct FastCollisionChecker::Impl {
     const HeadShape& shape = swept ? model.swept_head() : model.head();
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Vec3 centre = to_part * shape.centre_mm;
-    if (!any_within(centre, shape.bounding_radius_mm, limit, nullptr)) {
+    if (spheres_clear(shape, to_part, 0.0, limit)) {
       ++stats.decided_free_early;
       return true;
     }
+    // Near material the pose is most often free: screen the obstacles first, so rays and FCL
+    // see only beads no face plane of the head separates from it. The platform's triangles get
+    // the exact test itself (few reach the window).
+    Window w;
+    any_within(centre, shape.bounding_radius_mm, limit, &w);
+    ++stats.passed_exact;
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    for (const auto* t : w.triangles)
+      if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2])) {
+        ++stats.confirmed_colliding;
+        return false;
+      }
+    Window near;
+    for (const Bead* b : w.beads)
+      if (!bead_separated(shape, to_head * b->a_mm, to_head * b->b_mm, b->radius_mm)) near.beads.push_back(b);
+    if (near.beads.empty()) return true;
     if (ray_proves_collision(shape, swept ? swept_rays : head_rays, to_part, limit)) {
       ++stats.decided_colliding_early;
       return false;
     }
-    Window w;
-    any_within(centre, shape.bounding_radius_mm, limit, &w);
-    ++stats.passed_exact;
-    if (fcl_collides(swept, to_part, w)) {
+    if (fcl_collides(swept, to_part, near)) {
       ++stats.confirmed_colliding;
       return false;
     }
@@ -414,24 +439,17 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   ++m.stats.edge_checks;
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
   const CollisionModel& model = m.model;
-  const AxisConfig b = model.unwrap_to(from.axes, to.axes);
-  const std::vector<AxisConfig> steps = model.substeps(from.axes, b, to.tool);
-  if (steps.empty()) return false;
-  // Every inflated sub-step head lies within R + D/2 of the centre at the middle of the move.
-  AxisConfig mid;
-  mid.linear_mm = 0.5 * (from.axes.linear_mm + b.linear_mm);
-  for (std::size_t a = 0; a < 2; ++a) mid.rotary_rad[a] = 0.5 * (from.axes.rotary_rad[a] + b.rotary_rad[a]);
   const HeadShape& shape = model.swept_head();
-  const double d = model.motion_bound_mm(from.axes, b, to.tool);
   m.activate(limit);
-  if (!m.any_within(model.head_to_part(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * d, limit,
-                    nullptr)) {
-    ++m.stats.edges_free_early;
-    return true;
-  }
-  for (const AxisConfig& q : steps)
-    if (!m.pose_free(q, to.tool, limit, true)) return false;
-  return true;
+  bool whole = true;  // the first interval tested is the whole move
+  const auto interval_free = [&](const AxisConfig& mid, double bound) {
+    const bool clear = m.spheres_clear(shape, model.head_to_part(mid, to.tool), 0.5 * bound, limit);
+    if (clear && whole) ++m.stats.edges_free_early;
+    whole = false;
+    return clear;
+  };
+  return model.sweep_free(from.axes, to.axes, to.tool, interval_free,
+                          [&](const AxisConfig& q) { return m.pose_free(q, to.tool, limit, true); });
 }
 
 }  // namespace maam
