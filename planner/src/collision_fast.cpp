@@ -20,6 +20,8 @@ constexpr unsigned kInvalid = RTC_INVALID_GEOMETRY_ID;
 constexpr float kQueryPad_mm = 1e-3f;  // Embree culls in float: search a little wider, test in double
 constexpr double kHitVerify_mm = 1e-3;  // a ray hit is moved this far into the bead before the proof
 constexpr int kRays = 32;
+constexpr int kProbeRays = 8;          // rays of an edge probe: it only has to find the likely hits
+constexpr double kProbeLeaves = 8.0;   // intervals worth at least this many leaves get a probe
 
 //! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
 //! geometry (bounds only; no ray is ever cast at them).
@@ -153,6 +155,8 @@ struct FastCollisionChecker::Impl {
       const std::size_t n = std::min<std::size_t>(kRays, v.size());
       for (std::size_t k = 0; k < n; ++k) rays.push_back(v[k * v.size() / n]);
     }
+    for (std::size_t k = 0; k < head_rays.size(); k += head_rays.size() / kProbeRays + 1)
+      probe_rays.push_back(head_rays[k]);
   }
 
   void attach_platform(RTCScene scene, unsigned id) {
@@ -395,6 +399,7 @@ struct FastCollisionChecker::Impl {
   std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
   std::shared_ptr<fcl::Convexd> head_fcl, swept_fcl;
   std::vector<Vec3> head_rays, swept_rays;  //!< ray ends in the head frame
+  std::vector<Vec3> probe_rays;           //!< a few of head_rays, for edge probes
   mutable std::size_t active_layer = kNone;
   mutable CollisionStats stats;
 };
@@ -442,13 +447,25 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   const HeadShape& shape = model.swept_head();
   m.activate(limit);
   bool whole = true;  // the first interval tested is the whole move
-  const auto interval_free = [&](const AxisConfig& mid, double bound) {
-    const bool clear = m.spheres_clear(shape, model.head_to_part(mid, to.tool), 0.5 * bound, limit);
-    if (clear && whole) ++m.stats.edges_free_early;
+  const auto interval_test = [&](const AxisConfig& mid, double bound) {
+    const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
+    const bool first = whole;
     whole = false;
-    return clear;
+    if (m.spheres_clear(shape, to_part, 0.5 * bound, limit)) {
+      if (first) ++m.stats.edges_free_early;
+      return CollisionModel::Interval::free;
+    }
+    // The head itself at the middle pose of a long interval: a proven hit settles the edge before
+    // its many fine leaves. Short intervals go straight to their few leaves.
+    if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
+    ++m.stats.pose_checks;
+    if (m.ray_proves_collision(model.head(), m.probe_rays, to_part, limit)) {
+      ++m.stats.decided_colliding_early;
+      return CollisionModel::Interval::colliding;
+    }
+    return CollisionModel::Interval::unknown;
   };
-  return model.sweep_free(from.axes, to.axes, to.tool, interval_free,
+  return model.sweep_free(from.axes, to.axes, to.tool, interval_test,
                           [&](const AxisConfig& q) { return m.pose_free(q, to.tool, limit, true); });
 }
 

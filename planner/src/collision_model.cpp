@@ -148,27 +148,41 @@ double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig&
   return bound_between(sweep_end(from, tool), sweep_end(unwrap_to(from, to_in), tool));
 }
 
-bool CollisionModel::sweep_interval(const SweepEnd& a, const SweepEnd& b, double parent_bound, int tool,
-                                    const IntervalTest& interval_free, const LeafTest& leaf_free) const {
-  // Half of the parent's bound holds on each half too: taking the smaller one keeps the depth of
-  // the bisection within log2 of the step count the whole move's bound asks for.
-  const double d = std::min(bound_between(a, b), 0.5 * parent_bound);
-  AxisConfig mid;
-  mid.linear_mm = 0.5 * (a.q.linear_mm + b.q.linear_mm);
-  for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (a.q.rotary_rad[j] + b.q.rotary_rad[j]);
-  if (d <= 2.0 * settings_.sweep_inflation_mm) return leaf_free(mid);
-  if (interval_free && interval_free(mid, d)) return true;
-  const SweepEnd m = sweep_end(mid, tool);
-  return sweep_interval(a, m, d, tool, interval_free, leaf_free) &&
-         sweep_interval(m, b, d, tool, interval_free, leaf_free);
-}
-
 bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in, int tool,
-                                const IntervalTest& interval_free, const LeafTest& leaf_free) const {
+                                const IntervalTest& interval_test, const LeafTest& leaf_free) const {
+  struct Part {
+    SweepEnd a, b;
+    double parent_bound;
+  };
   const SweepEnd a = sweep_end(from, tool), b = sweep_end(unwrap_to(from, to_in), tool);
-  const double d = bound_between(a, b);
-  if (std::ceil(d / (2.0 * settings_.sweep_inflation_mm)) > double(settings_.max_substeps)) return false;
-  return sweep_interval(a, b, 2.0 * d, tool, interval_free, leaf_free);
+  const double whole = bound_between(a, b);
+  if (std::ceil(whole / (2.0 * settings_.sweep_inflation_mm)) > double(settings_.max_substeps)) return false;
+  std::vector<Part> level{{a, b, 2.0 * whole}}, next;
+  while (!level.empty()) {
+    next.clear();
+    for (const Part& p : level) {
+      // Half of the parent's bound holds on each half too: taking the smaller one keeps the
+      // depth within log2 of the step count the whole move's bound asks for.
+      const double d = std::min(bound_between(p.a, p.b), 0.5 * p.parent_bound);
+      AxisConfig mid;
+      mid.linear_mm = 0.5 * (p.a.q.linear_mm + p.b.q.linear_mm);
+      for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (p.a.q.rotary_rad[j] + p.b.q.rotary_rad[j]);
+      if (d <= 2.0 * settings_.sweep_inflation_mm) {
+        if (!leaf_free(mid)) return false;
+        continue;
+      }
+      if (interval_test) {
+        const Interval found = interval_test(mid, d);
+        if (found == Interval::free) continue;
+        if (found == Interval::colliding) return false;
+      }
+      const SweepEnd m = sweep_end(mid, tool);
+      next.push_back({p.a, m, d});
+      next.push_back({m, p.b, d});
+    }
+    std::swap(level, next);
+  }
+  return true;
 }
 
 std::vector<AxisConfig> CollisionModel::substeps(const AxisConfig& from, const AxisConfig& to, int tool) const {

@@ -76,14 +76,17 @@ class CollisionModel {
   //! inflation is a leaf, decided by the inflated head at its middle pose (every pose of the
   //! interval lies within D / 2 of it), a longer one is halved. The move is free when every leaf
   //! is; a move whose bound asks for more than max_substeps such steps counts as colliding.
-  //! `interval_free(mid, D)` may prove a whole non-leaf interval free (so all its leaves are): the
-  //! swept head at every leaf pose inside lies within D / 2 of its place at the middle pose `mid`.
+  //! Intervals are visited level by level, so coarse probes come before fine leaves.
+  //! `interval_test(mid, D)` may settle a whole non-leaf interval: free when the swept head at
+  //! every leaf pose inside (within D / 2 of its place at the middle pose `mid`) is free; colliding
+  //! when the head at some pose of the move collides (the leaf holding that pose does too).
   //! `leaf_free(q)` decides the swept head at a leaf pose.
-  using IntervalTest = std::function<bool(const AxisConfig& mid, double bound_mm)>;
+  enum class Interval { unknown, free, colliding };
+  using IntervalTest = std::function<Interval(const AxisConfig& mid, double bound_mm)>;
   using LeafTest = std::function<bool(const AxisConfig& q)>;
-  bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool, const IntervalTest& interval_free,
+  bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool, const IntervalTest& interval_test,
                   const LeafTest& leaf_free) const;
-  //! The leaf poses of that bisection, in order. Empty when the move counts as colliding.
+  //! The leaf poses of that bisection (level by level). Empty when the move counts as colliding.
   std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
   //! `to` with continuous axes unwrapped next to `from`.
   AxisConfig unwrap_to(const AxisConfig& from, const AxisConfig& to) const;
@@ -110,8 +113,6 @@ class CollisionModel {
   };
   SweepEnd sweep_end(const AxisConfig& q, int tool) const;
   double bound_between(const SweepEnd& a, const SweepEnd& b) const;
-  bool sweep_interval(const SweepEnd& a, const SweepEnd& b, double parent_bound, int tool,
-                      const IntervalTest& interval_free, const LeafTest& leaf_free) const;
 };
 
 //! The profile's head and platform meshes; InputError names the profile field when one is missing.
