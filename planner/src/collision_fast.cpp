@@ -263,16 +263,10 @@ struct FastCollisionChecker::Impl {
     return q.found;
   }
 
-  //! Whether no obstacle of order <= limit comes within the shape's spheres, each grown by `grow`:
-  //! then the placed shape (and anything within `grow` of it) is free. The single sphere first (one
-  //! query settles most poses), then the slab spheres from the tip up, unless the growth makes them
-  //! as wide as it.
-  bool spheres_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
-    if (!any_within(to_part * shape.centre_mm, shape.bounding_radius_mm + grow, limit, nullptr)) return true;
-    if (shape.spheres.empty() || grow > 0.5 * shape.bounding_radius_mm) return false;
-    for (const Sphere& s : shape.spheres)
-      if (any_within(to_part * s.centre_mm, s.radius_mm + grow, limit, nullptr)) return false;
-    return true;
+  //! Whether no obstacle of order <= limit comes within the shape's bounding sphere grown by
+  //! `grow`: then the placed shape (and anything within `grow` of it) is free.
+  bool sphere_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
+    return !any_within(to_part * shape.centre_mm, shape.bounding_radius_mm + grow, limit, nullptr);
   }
 
   //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
@@ -356,7 +350,7 @@ struct FastCollisionChecker::Impl {
     const HeadShape& shape = swept ? model.swept_head() : model.head();
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Vec3 centre = to_part * shape.centre_mm;
-    if (spheres_clear(shape, to_part, 0.0, limit)) {
+    if (sphere_clear(shape, to_part, 0.0, limit)) {
       ++stats.decided_free_early;
       return true;
     }
@@ -451,7 +445,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
     const bool first = whole;
     whole = false;
-    if (m.spheres_clear(shape, to_part, 0.5 * bound, limit)) {
+    if (m.sphere_clear(shape, to_part, 0.5 * bound, limit)) {
       if (first) ++m.stats.edges_free_early;
       return CollisionModel::Interval::free;
     }

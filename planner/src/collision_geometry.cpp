@@ -149,53 +149,6 @@ ConvexPolytope convex_hull(const std::vector<Vec3>& points) {
 
 namespace {
 
-//! Bounding spheres of the hull cut into slabs across z: the vertices of a slab's piece are the
-//! hull vertices inside it and the crossings of hull edges with its two planes, so a sphere holding
-//! those holds the piece.
-std::vector<Sphere> slab_spheres(const ConvexPolytope& hull, double zmin, double zmax) {
-  constexpr int kSlabs = 6;
-  const double span = zmax - zmin;
-  const double floor = zmin > 0.0 ? 0.5 * zmin : zmin - span;
-  std::vector<Sphere> out;
-  for (int k = 0; k < kSlabs; ++k) {
-    const double z0 = zmin + span * double(k * k) / double(kSlabs * kSlabs);
-    const double z1 = k + 1 == kSlabs ? zmax : zmin + span * double((k + 1) * (k + 1)) / double(kSlabs * kSlabs);
-    std::vector<Vec3> pts;
-    for (const Vec3& v : hull.vertices)
-      if (v.z() >= z0 && v.z() <= z1) pts.push_back(v);
-    for (const auto& e : hull.edges) {
-      const Vec3& a = hull.vertices[std::size_t(e[0])];
-      const Vec3& b = hull.vertices[std::size_t(e[1])];
-      for (const double z : {z0, z1})
-        if ((a.z() - z) * (b.z() - z) < 0.0) pts.push_back(a + (z - a.z()) / (b.z() - a.z()) * (b - a));
-    }
-    if (pts.empty()) continue;
-    Eigen::Vector2d lo = pts[0].head<2>(), hi = lo;
-    for (const Vec3& p : pts) lo = lo.cwiseMin(p.head<2>()), hi = hi.cwiseMax(p.head<2>());
-    const Eigen::Vector2d xy = 0.5 * (lo + hi);
-    auto radius_at = [&](double h) {
-      const Vec3 c(xy.x(), xy.y(), h);
-      double r = 0.0;
-      for (const Vec3& p : pts) r = std::max(r, (p - c).norm());
-      return r;
-    };
-    // The radius is convex in the height and changes by at most as much, so the lowest point
-    // h - r(h) never falls as the centre rises: lift it until that point clears the floor.
-    const double top = zmax + 4.0 * span;
-    double h = argmin_convex(radius_at, zmin - span, top);
-    if (h - radius_at(h) < floor) {
-      double lo_h = h, hi_h = top;
-      for (int i = 0; i < 100 && hi_h - lo_h > 1e-9; ++i) {
-        const double m = 0.5 * (lo_h + hi_h);
-        (m - radius_at(m) >= floor ? hi_h : lo_h) = m;
-      }
-      h = hi_h;
-    }
-    out.push_back({Vec3(xy.x(), xy.y(), h), radius_at(h) * (1.0 + 1e-12) + 1e-9});
-  }
-  return out;
-}
-
 void finish_shape(HeadShape& s) {
   const auto& v = s.hull.vertices;
   double zmin = std::numeric_limits<double>::infinity(), zmax = -zmin;
@@ -224,7 +177,6 @@ void finish_shape(HeadShape& s) {
   s.core_mm = depth_at(Vec3(0, 0, hc)) >= depth_at(centroid) ? Vec3(0, 0, hc) : centroid;
   s.inradius_mm = depth_at(s.core_mm);
   if (!(s.inradius_mm > 0.0)) throw std::invalid_argument("head shape: the hull has no interior");
-  s.spheres = slab_spheres(s.hull, zmin, zmax);
 }
 
 }  // namespace

@@ -55,41 +55,6 @@ TEST(CollisionGeometry, HeadShapeIsCutAtTheClearanceAndBoundedBySphereAndInflati
   EXPECT_THROW(make_head_shape(make_head_mesh({}), 40.0), std::invalid_argument);
 }
 
-TEST(CollisionGeometry, SlabSpheresHoldEveryHullPointAndStayTightBesideTheCone) {
-  const HeadShape h = make_head_shape(make_head_mesh({}), 1.0);
-  const HeadShape big = inflate_head_shape(h, 0.2);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (const HeadShape* shape : {&h, &big}) {
-    ASSERT_GE(shape->spheres.size(), 3u);
-    const auto& poly = shape->hull;
-    auto covered = [&](const Vec3& p) {
-      for (const Sphere& s : shape->spheres)
-        if ((p - s.centre_mm).norm() <= s.radius_mm) return true;
-      return false;
-    };
-    double zmin = 1e300;
-    for (const Vec3& v : poly.vertices) zmin = std::min(zmin, v.z());
-    for (const Sphere& s : shape->spheres) EXPECT_GE(s.centre_mm.z() - s.radius_mm, 0.5 * zmin - 1e-9);
-    // Points on the faces (where the slabs' spheres are tightest) and inside.
-    for (int i = 0; i < 20000; ++i) {
-      const auto& t = poly.triangles[rng() % poly.triangles.size()];
-      double a = u(rng), b = u(rng);
-      if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
-      const Vec3& p0 = poly.vertices[std::size_t(t[0])];
-      const Vec3 p = p0 + a * (poly.vertices[std::size_t(t[1])] - p0) + b * (poly.vertices[std::size_t(t[2])] - p0);
-      ASSERT_TRUE(covered(p)) << "face point " << p.transpose();
-      const Vec3 inner = shape->core_mm + u(rng) * (p - shape->core_mm);
-      ASSERT_TRUE(covered(inner)) << "inner point " << inner.transpose();
-    }
-    for (const Vec3& v : poly.vertices) EXPECT_TRUE(covered(v));
-  }
-  // Near the tip the slab spheres are far smaller than the single one; none is larger.
-  ASSERT_FALSE(h.spheres.empty());
-  EXPECT_LT(h.spheres.front().radius_mm, 0.25 * h.bounding_radius_mm);
-  for (const Sphere& s : h.spheres) EXPECT_LE(s.radius_mm, h.bounding_radius_mm * 1.01);
-}
-
 struct Scene {
   MachineProfile profile = test::reference_machine();
   SampleModel model = make_leaning_plate(12.0, 60.0);

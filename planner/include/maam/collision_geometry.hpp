@@ -22,11 +22,6 @@ struct ConvexPolytope {
 //! Convex hull of points with qhull. Throws std::invalid_argument when the points span no volume.
 ConvexPolytope convex_hull(const std::vector<Vec3>& points);
 
-struct Sphere {
-  Vec3 centre_mm = Vec3::Zero();
-  double radius_mm = 0.0;
-};
-
 //! The head's collision shape in its own frame (tip at the origin, nozzle axis +z).
 struct HeadShape {
   ConvexPolytope hull;                    //!< hull of the head mesh with z < clearance cut away
@@ -35,10 +30,6 @@ struct HeadShape {
   Vec3 core_mm = Vec3::Zero();            //!< an interior point
   double inradius_mm = 0.0;               //!< the ball of this radius about core_mm lies inside
   double reach_mm = 0.0;                  //!< largest distance of a hull point from the tip
-  //! Spheres whose union holds the hull, one per slab of it across the axis (thinner slabs near the
-  //! tip): far tighter than the single sphere beside a cone. None reaches below half the hull's
-  //! lowest height above the tip, where the bead being printed lies.
-  std::vector<Sphere> spheres;
 };
 
 //! Builds the shape; `clearance_mm` of nozzle length above the tip may touch material.
