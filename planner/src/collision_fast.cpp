@@ -21,7 +21,7 @@ constexpr float kQueryPad_mm = 1e-3f;  // Embree culls in float: search a little
 constexpr double kHitVerify_mm = 1e-3;  // a ray hit is moved this far into the bead before the proof
 constexpr int kRays = 32;
 constexpr int kProbeRays = 8;          // rays of an edge probe: it only has to find the likely hits
-constexpr double kProbeLeaves = 8.0;   // intervals worth at least this many leaves get a probe
+constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many leaves get a probe
 
 //! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
 //! geometry (bounds only; no ray is ever cast at them).
