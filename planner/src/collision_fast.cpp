@@ -22,7 +22,6 @@ constexpr double kHitVerify_mm = 1e-3;  // a ray hit is moved this far into the 
 constexpr int kRays = 32;
 constexpr int kProbeRays = 8;          // rays of an edge probe: it only has to find the likely hits
 constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many leaves get a probe
-constexpr double kTestLeaves = 4.0;    // and at least this many a distance query
 
 //! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
 //! geometry (bounds only; no ray is ever cast at them).
@@ -442,11 +441,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   const HeadShape& shape = model.swept_head();
   m.activate(limit);
   bool whole = true;  // the first interval tested is the whole move
-  const double leaf_bound = 2.0 * model.settings().sweep_inflation_mm;
   const auto interval_test = [&](const AxisConfig& mid, double bound) {
-    // An interval of a few leaves is cheaper to decide leaf by leaf than to test first: near
-    // material the test fails, and costs a query as a leaf does.
-    if (bound < kTestLeaves * leaf_bound) return CollisionModel::Interval::unknown;
     const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
     const bool first = whole;
     whole = false;
@@ -456,7 +451,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     }
     // The head itself at the middle pose of a long interval: a proven hit settles the edge before
     // its many fine leaves. Short intervals go straight to their few leaves.
-    if (bound < kProbeLeaves * leaf_bound) return CollisionModel::Interval::unknown;
+    if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
     ++m.stats.pose_checks;
     if (m.ray_proves_collision(model.head(), m.probe_rays, to_part, limit)) {
       ++m.stats.decided_colliding_early;
