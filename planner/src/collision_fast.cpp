@@ -450,7 +450,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
       return CollisionModel::Interval::free;
     }
     // The head itself at the middle pose of a long interval: a proven hit settles the edge before
-    // its many fine leaves. Short intervals go straight to their few leaves.
+    // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
     if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
     ++m.stats.pose_checks;
     if (m.ray_proves_collision(model.head(), m.probe_rays, to_part, limit)) {
