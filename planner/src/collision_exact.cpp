@@ -85,18 +85,19 @@ bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
   return pose_free(pose.axes, pose.tool, pose.waypoint->id, false);
 }
 
-double ExactCollisionChecker::penetration_mm(const CandidatePose& pose) const {
+double ExactCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
   const Eigen::Isometry3d to_part = model_.head_to_part(pose.axes, pose.tool);
   const Obstacles o = near(model_.head(), to_part, pose.waypoint->id);
-  return std::max(head_penetration_mm(model_.head(), to_part, o.beads, o.triangles),
-                  head_penetration_mm(model_.head(), model_.head_to_machine(pose.axes, pose.tool), {}, frame_));
+  const double depth = head_penetration_mm(model_.head(), to_part, o.beads, o.triangles, stop_above_mm);
+  if (depth > stop_above_mm) return depth;
+  return std::max(depth, head_penetration_mm(model_.head(), model_.head_to_machine(pose.axes, pose.tool), {}, frame_,
+                                             stop_above_mm));
 }
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
-  return model_.sweep_free(from.axes, to.axes, to.tool, [&](const AxisConfig& q, double inflation_mm) {
-    const auto level = model_.level_for(inflation_mm);
-    return level && inflated_pose_free(q, to.tool, limit, *level);
+  return model_.sweep_free(from.axes, to.axes, to.tool, nullptr, [&](const AxisConfig& q, std::size_t level) {
+    return inflated_pose_free(q, to.tool, limit, level);
   });
 }
 

@@ -20,6 +20,8 @@ namespace {
 constexpr unsigned kInvalid = RTC_INVALID_GEOMETRY_ID;
 constexpr float kQueryPad_mm = 1e-3f;  // Embree culls in float: search a little wider, test in double
 constexpr int kRays = 32;
+constexpr int kProbeRays = 8;          // rays of an edge probe: it only has to find the likely hits
+constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many leaves get a probe
 
 //! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
 //! geometry (bounds only; no ray is ever cast at them).
@@ -202,6 +204,8 @@ struct FastCollisionChecker::Impl {
       const std::size_t n = std::min<std::size_t>(kRays, v.size());
       for (std::size_t k = 0; k < n; ++k) ends.push_back(v[k * v.size() / n]);
     }
+    for (std::size_t k = 0; k < rays[0].size(); k += rays[0].size() / kProbeRays + 1)
+      probe_rays.push_back(rays[0][k]);
   }
 
   void attach_platform(RTCScene scene, unsigned id) {
@@ -308,6 +312,12 @@ struct FastCollisionChecker::Impl {
     return q.found;
   }
 
+  //! Whether no obstacle of order <= limit comes within the shape's bounding sphere grown by
+  //! `grow`: then the placed shape (and anything within `grow` of it) is free.
+  bool sphere_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
+    return !any_within(to_part * shape.centre_mm, shape.bounding_radius_mm + grow, limit, nullptr);
+  }
+
   //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
   //! double precision a little inside the obstacle, proves a collision.
   bool ray_proves_collision(const HeadShape& shape, const std::vector<Vec3>& ends, const Eigen::Isometry3d& to_part,
@@ -355,14 +365,15 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  bool fcl_collides(std::size_t which, const Eigen::Isometry3d& to_part, const Window& w) const {
+  //! `screened`: the beads passed bead_separated already.
+  bool fcl_collides(std::size_t which, const Eigen::Isometry3d& to_part, const Window& w, bool screened = false) const {
     const fcl::Convexd& head = *convexes[which];
     const fcl::Transform3d tf_head(to_part.matrix());
     fcl::CollisionRequestd request;
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     const HeadShape& shape = *shapes[which];
     for (const Bead* b : w.beads) {
-      if (bead_separated(shape, placed(*b, to_head))) continue;
+      if (!screened && bead_separated(shape, placed(*b, to_head))) continue;
       if (fcl_bead_collides(head, tf_head, *b, request)) return true;
     }
     if (w.triangles.empty()) return false;
@@ -408,18 +419,31 @@ struct FastCollisionChecker::Impl {
     const HeadShape& shape = *shapes[which];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Vec3 centre = to_part * shape.centre_mm;
-    if (!any_within(centre, shape.bounding_radius_mm, limit, nullptr)) {
+    if (sphere_clear(shape, to_part, 0.0, limit)) {
       ++stats.decided_free_early;
       return true;
     }
+    // Near material the pose is most often free: screen the obstacles first, so rays and FCL
+    // see only beads no face plane of the head separates from it. The platform's triangles get
+    // the exact test itself (few reach the window).
+    Window w;
+    any_within(centre, shape.bounding_radius_mm, limit, &w);
+    ++stats.passed_exact;
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    for (const auto* t : w.triangles)
+      if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2])) {
+        ++stats.confirmed_colliding;
+        return false;
+      }
+    Window near;
+    for (const Bead* b : w.beads)
+      if (!bead_separated(shape, placed(*b, to_head))) near.beads.push_back(b);
+    if (near.beads.empty()) return true;
     if (ray_proves_collision(shape, rays[which], to_part, limit)) {
       ++stats.decided_colliding_early;
       return false;
     }
-    Window w;
-    any_within(centre, shape.bounding_radius_mm, limit, &w);
-    ++stats.passed_exact;
-    if (fcl_collides(which, to_part, w)) {
+    if (fcl_collides(which, to_part, near, true)) {
       ++stats.confirmed_colliding;
       return false;
     }
@@ -429,7 +453,7 @@ struct FastCollisionChecker::Impl {
   static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   const CollisionModel& model;
   RTCDevice device = nullptr;
-  RTCScene top = nullptr;                 //!< for rays: beads as Embree round curves
+  RTCScene top = nullptr;                 //!< for rays: each bead's rectangle as two triangles
   RTCScene top_points = nullptr;          //!< for distance queries: beads as user geometry
   std::vector<RTCScene> layer_scenes;
   std::vector<RTCGeometry> instances;     //!< per layer, null when it has no bead
@@ -441,6 +465,7 @@ struct FastCollisionChecker::Impl {
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> frame_mesh;  //!< null without parts fixed in the frame
   Vec3 frame_lo = Vec3::Zero(), frame_hi = Vec3::Zero();
   std::vector<std::vector<Vec3>> rays;    //!< per shape: ray ends in the head frame
+  std::vector<Vec3> probe_rays;           //!< a few of the head's, for edge probes
   mutable std::size_t active_layer = kNone;
   mutable CollisionStats stats;
 };
@@ -458,26 +483,30 @@ bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
   return impl_->pose_free(pose.axes, pose.tool, pose.waypoint->id, 0);
 }
 
-double FastCollisionChecker::penetration_mm(const CandidatePose& pose) const {
+double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
   const std::size_t limit = pose.waypoint->id;
   impl_->activate(limit);
   const Eigen::Isometry3d to_part = impl_->model.head_to_part(pose.axes, pose.tool);
   const HeadShape& shape = impl_->model.head();
   Impl::Window w;
   impl_->any_within(to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
-  // The depth search is costly: only beads FCL finds in contact take part in it.
-  Impl::Window touching;
-  touching.triangles = w.triangles;
+  // FCL tells which beads are in contact, so the costly contact search is skipped for them; the
+  // depth is known bead by bead and the ranking needs no more once it passes the bound.
+  double depth = head_penetration_mm(shape, to_part, {}, w.triangles, stop_above_mm);
+  std::vector<const Bead*> one(1);
   for (const Bead* b : w.beads) {
-    Impl::Window one;
-    one.beads.push_back(b);
-    if (impl_->fcl_collides(0, to_part, one)) touching.beads.push_back(b);
+    if (depth > stop_above_mm) break;
+    Impl::Window single;
+    single.beads.push_back(b);
+    if (!impl_->fcl_collides(0, to_part, single)) continue;
+    one[0] = b;
+    depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
   }
-  double depth = head_penetration_mm(shape, to_part, touching.beads, touching.triangles);
-  if (!impl_->frame_free(pose.axes, pose.tool, 0)) {
+  if (depth <= stop_above_mm && !impl_->frame_free(pose.axes, pose.tool, 0)) {
     std::vector<const std::array<Vec3, 3>*> frame;
     for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
-    depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame));
+    depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame,
+                                                stop_above_mm));
   }
   return depth;
 }
@@ -487,21 +516,30 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   ++m.stats.edge_checks;
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
   const CollisionModel& model = m.model;
-  const HeadShape& head = model.head();
+  const HeadShape& shape = model.swept_head();
   m.activate(limit);
-  bool whole = true;  // the first interval asked about is the whole move
-  return model.sweep_free(from.axes, to.axes, to.tool, [&](const AxisConfig& q, double inflation) {
+  bool whole = true;  // the first interval tested is the whole move
+  const auto interval_test = [&](const AxisConfig& mid, double bound) {
+    const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
     const bool first = whole;
     whole = false;
-    // Nothing within the head's sphere grown by the inflation: every pose of the interval is free.
-    const Eigen::Isometry3d to_part = model.head_to_part(q, to.tool);
-    if (m.frame_clear(model.head_to_machine(q, to.tool) * head.centre_mm, head.bounding_radius_mm + inflation) &&
-        !m.any_within(to_part * head.centre_mm, head.bounding_radius_mm + inflation, limit, nullptr)) {
+    if (m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * bound) &&
+        m.sphere_clear(shape, to_part, 0.5 * bound, limit)) {
       if (first) ++m.stats.edges_free_early;
-      return true;
+      return CollisionModel::Interval::free;
     }
-    const auto level = model.level_for(inflation);
-    return level && m.pose_free(q, to.tool, limit, 1 + *level);
+    // The head itself at the middle pose of a long interval: a proven hit settles the edge before
+    // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
+    if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
+    ++m.stats.pose_checks;
+    if (m.ray_proves_collision(model.head(), m.probe_rays, to_part, limit)) {
+      ++m.stats.decided_colliding_early;
+      return CollisionModel::Interval::colliding;
+    }
+    return CollisionModel::Interval::unknown;
+  };
+  return model.sweep_free(from.axes, to.axes, to.tool, interval_test, [&](const AxisConfig& q, std::size_t level) {
+    return m.pose_free(q, to.tool, limit, 1 + level);
   });
 }
 

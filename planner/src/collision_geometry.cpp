@@ -292,6 +292,22 @@ double segment_signed_distance(const ConvexPolytope& poly, const Vec3& a, const 
 }
 
 bool triangle_intersects(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // A face plane with the whole triangle strictly in front of it, or the triangle's plane with the
+  // whole polytope strictly on one side, separates them: cheap, and settles most pairs.
+  for (std::size_t j = 0; j < poly.normals.size(); ++j) {
+    const Vec3& n = poly.normals[j];
+    const double o = poly.offsets[j];
+    if (n.dot(a) > o && n.dot(b) > o && n.dot(c) > o) return false;
+  }
+  const Vec3 tn = (b - a).cross(c - a);
+  if (tn.squaredNorm() > 0.0) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec3& v : poly.vertices) {
+      const double h = tn.dot(v - a);
+      lo = std::min(lo, h), hi = std::max(hi, h);
+    }
+    if (lo > 0.0 || hi < 0.0) return false;
+  }
   // Either an edge of the triangle passes through the polytope, or the polytope's boundary
   // crosses the triangle's interior, and then one of its edges does.
   if (segment_intersects(poly, a, b) || segment_intersects(poly, b, c) || segment_intersects(poly, c, a)) return true;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -84,17 +85,28 @@ class CollisionModel {
   Eigen::Isometry3d head_to_part(const AxisConfig& q, int tool) const;
   //! The same frame in the machine frame, where the fixed parts are.
   Eigen::Isometry3d head_to_machine(const AxisConfig& q, int tool) const;
-  //! Poses of the sub-steps of the straight machine move from `from` to `to` (both ends included;
-  //! continuous axes take the shorter way). Empty when more than max_substeps would be needed.
-  std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
-  //! Whether the straight machine move is free, by bisection: an interval whose motion bound is
-  //! D is free when `free(middle pose, D / 2)` proves the head inflated by D / 2 there free (every
-  //! pose of the interval lies within that of it); else it is halved, down to the minimum
-  //! inflation, where it counts as colliding, as does a move needing more than max_substeps checks.
-  bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool,
-                  const std::function<bool(const AxisConfig&, double inflation_mm)>& free) const;
-  //! Bound on how far any head point moves relative to the part during that move [mm].
+  //! Bound on how fast any point of the (swept) head moves relative to the part along the straight
+  //! machine move from `from` to `to` (continuous axes take the shorter way) [mm per unit of the
+  //! move's parameter]: between the poses at parameters t0 and t1 no head point moves more than
+  //! bound * |t1 - t0|.
   double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
+
+  //! The sweep of that move, cut by bisection. The poses of an interval with motion bound D lie
+  //! within D / 2 of its middle pose. An interval with D / 2 within the coarsest inflation level
+  //! is a leaf: `leaf_free(mid, level)` decides the head inflated by the finest level covering
+  //! D / 2 at the middle pose. A colliding leaf above the finest level is halved again, so a move
+  //! counts as colliding only where it passes within the finest inflation of material, or when it
+  //! needs more than max_substeps leaves. Intervals are visited level by level, so coarse probes
+  //! come before fine leaves. `interval_test(mid, D)` may settle a longer interval whole: free
+  //! when the coarsest inflated head at every pose inside (within D / 2 of its place at `mid`) is
+  //! free; colliding when the head at some pose of the move collides.
+  enum class Interval { unknown, free, colliding };
+  using IntervalTest = std::function<Interval(const AxisConfig& mid, double bound_mm)>;
+  using LeafTest = std::function<bool(const AxisConfig& q, std::size_t level)>;
+  bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool, const IntervalTest& interval_test,
+                  const LeafTest& leaf_free) const;
+  //! The leaf poses of that bisection (level by level). Empty when the move counts as colliding.
+  std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
   //! `to` with continuous axes unwrapped next to `from`.
   AxisConfig unwrap_to(const AxisConfig& from, const AxisConfig& to) const;
 
@@ -110,8 +122,19 @@ class CollisionModel {
   std::vector<std::array<Vec3, 3>> platform_;
   std::vector<std::array<Vec3, 3>> frame_;
   std::vector<std::size_t> layer_first_id_;
-  double pivot_sum_mm_ = 0.0;
+  //! Rotary axes from the one nearest the head out (the order their rotations act on a head point
+  //! on its way to the part frame), and whether the linear axes act before each.
+  std::array<std::size_t, 2> inner_first_{0, 1};
+  std::array<bool, 2> linear_inside_{true, true};
 
+  //! A pose with, per rotary axis, the distance of the swept head's bounding-sphere centre from
+  //! that axis, measured in the frame that axis turns about.
+  struct SweepEnd {
+    AxisConfig q;
+    std::array<double, 2> axis_distance_mm{0.0, 0.0};
+  };
+  SweepEnd sweep_end(const AxisConfig& q, int tool) const;
+  double bound_between(const SweepEnd& a, const SweepEnd& b) const;
   void add_table_mesh(const TriangleMesh& mesh);
 };
 
@@ -126,9 +149,13 @@ bool bead_intersects(const ConvexPolytope& poly, const Bead& local);
 //! Exact test of one placed head against given obstacles (head frame -> part frame transform).
 bool head_collides(const HeadShape& head, const Eigen::Isometry3d& head_to_part, const std::vector<const Bead*>& beads,
                    const std::vector<const std::array<Vec3, 3>*>& triangles);
-//! Deepest penetration of the head into those obstacles [mm] (0 when free).
+//! Deepest penetration of the head into those obstacles [mm] (0 when free). Stops at the first
+//! obstacle deeper than `stop_above_mm` and returns its depth. `beads_in_contact`: the caller has
+//! already found every bead in contact (the contact search is skipped).
 double head_penetration_mm(const HeadShape& head, const Eigen::Isometry3d& head_to_part,
                            const std::vector<const Bead*>& beads,
-                           const std::vector<const std::array<Vec3, 3>*>& triangles);
+                           const std::vector<const std::array<Vec3, 3>*>& triangles,
+                           double stop_above_mm = std::numeric_limits<double>::infinity(),
+                           bool beads_in_contact = false);
 
 }  // namespace maam
