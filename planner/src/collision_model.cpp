@@ -189,6 +189,20 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
   // Refining colliding leaves may take a few times the leaves the coarse level asks for.
   const double budget = 4.0 * double(settings_.max_substeps);
   double leaves = 0.0;
+  // A colliding leaf above the finest level may only graze material the head misses: its halves
+  // are looked at closer, depth first, so a real collision is confirmed in a few checks.
+  auto leaf = [&](auto&& self, const SweepEnd& p, const SweepEnd& q, double d) -> bool {
+    const std::size_t k = *level_for(0.5 * d);
+    AxisConfig mid;
+    mid.linear_mm = 0.5 * (p.q.linear_mm + q.q.linear_mm);
+    for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (p.q.rotary_rad[j] + q.q.rotary_rad[j]);
+    if (++leaves > budget) return false;
+    if (leaf_free(mid, k)) return true;
+    if (k + 1 == levels_.size()) return false;  // within the finest inflation of material
+    const SweepEnd m = sweep_end(mid, tool);
+    return self(self, p, m, std::min(bound_between(p, m), 0.5 * d)) &&
+           self(self, m, q, std::min(bound_between(m, q), 0.5 * d));
+  };
   std::vector<Part> level{{a, b, 2.0 * whole}}, next;
   while (!level.empty()) {
     next.clear();
@@ -199,14 +213,8 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
       AxisConfig mid;
       mid.linear_mm = 0.5 * (p.a.q.linear_mm + p.b.q.linear_mm);
       for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (p.a.q.rotary_rad[j] + p.b.q.rotary_rad[j]);
-      if (const auto k = level_for(0.5 * d)) {
-        if (++leaves > budget) return false;
-        if (leaf_free(mid, *k)) continue;
-        if (*k + 1 == levels_.size()) return false;  // within the finest inflation of material
-        // A coarse inflation may only graze material the head misses: look closer.
-        const SweepEnd m = sweep_end(mid, tool);
-        next.push_back({p.a, m, d});
-        next.push_back({m, p.b, d});
+      if (level_for(0.5 * d)) {
+        if (!leaf(leaf, p.a, p.b, d)) return false;
         continue;
       }
       if (interval_test) {
