@@ -144,6 +144,17 @@ ConvexPolytope convex_hull(const std::vector<Vec3>& points) {
       edges.insert({std::min(a, b), std::max(a, b)});
     }
   poly.edges.assign(edges.begin(), edges.end());
+  std::vector<int> order(poly.normals.size());
+  for (std::size_t j = 0; j < order.size(); ++j) order[j] = int(j);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return poly.normals[std::size_t(a)].z() < poly.normals[std::size_t(b)].z(); });
+  for (const int j : order) {
+    const Vec3& n = poly.normals[std::size_t(j)];
+    const double o = poly.offsets[std::size_t(j)];
+    const bool seen = std::any_of(poly.planes.begin(), poly.planes.end(), [&](int k) {
+      return (poly.normals[std::size_t(k)] - n).squaredNorm() < 1e-18 && std::abs(poly.offsets[std::size_t(k)] - o) < 1e-9;
+    });
+    if (!seen) poly.planes.push_back(j);
+  }
   return poly;
 }
 
@@ -250,7 +261,7 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
 
 double signed_distance(const ConvexPolytope& poly, const Vec3& p) {
   double g = -std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < poly.normals.size(); ++j) g = std::max(g, poly.normals[j].dot(p) - poly.offsets[j]);
+  for (const int j : poly.planes) g = std::max(g, poly.normals[std::size_t(j)].dot(p) - poly.offsets[std::size_t(j)]);
   if (g <= 0.0) return g;
   // Outside: the nearest boundary point lies on a face whose plane p is in front of.
   double best2 = std::numeric_limits<double>::infinity();
@@ -270,7 +281,7 @@ double segment_plane_bound(const ConvexPolytope& poly, const Vec3& a, const Vec3
       [&](double t) {
         const Vec3 x = a + t * d;
         double g = -std::numeric_limits<double>::infinity();
-        for (std::size_t j = 0; j < poly.normals.size(); ++j) g = std::max(g, poly.normals[j].dot(x) - poly.offsets[j]);
+        for (const int j : poly.planes) g = std::max(g, poly.normals[std::size_t(j)].dot(x) - poly.offsets[std::size_t(j)]);
         return g;
       },
       -1e300);
@@ -283,7 +294,7 @@ double segment_signed_distance(const ConvexPolytope& poly, const Vec3& a, const 
   auto plane_bound = [&](double t) {
     const Vec3 x = a + t * d;
     double g = -std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < poly.normals.size(); ++j) g = std::max(g, poly.normals[j].dot(x) - poly.offsets[j]);
+    for (const int j : poly.planes) g = std::max(g, poly.normals[std::size_t(j)].dot(x) - poly.offsets[std::size_t(j)]);
     return g;
   };
   const double lower = golden_minimum(plane_bound, -1e300);

@@ -269,9 +269,9 @@ bool bead_near(const HeadShape& head, const Bead& local) {
 
 bool beyond_a_face(const ConvexPolytope& poly, const Bead& local) {
   const auto corners = core_corners(local);
-  for (std::size_t j = 0; j < poly.normals.size(); ++j) {
-    const Vec3& n = poly.normals[j];
-    const double o = poly.offsets[j] + local.rounding_mm;
+  for (const int j : poly.planes) {
+    const Vec3& n = poly.normals[std::size_t(j)];
+    const double o = poly.offsets[std::size_t(j)] + local.rounding_mm;
     if (n.dot(corners[0]) > o && n.dot(corners[1]) > o && n.dot(corners[2]) > o && n.dot(corners[3]) > o) return true;
   }
   return false;

@@ -17,6 +17,9 @@ struct ConvexPolytope {
   std::vector<Vec3> normals;              //!< unit outward normal per triangle
   std::vector<double> offsets;            //!< normal . x <= offset inside [mm]
   std::vector<std::array<int, 2>> edges;  //!< each hull edge once
+  //! One triangle per distinct face plane (a flat cap is many triangles), the most downward first:
+  //! the cut at the tip clearance separates most of the material near the nozzle.
+  std::vector<int> planes;
 };
 
 //! Convex hull of points with qhull. Throws std::invalid_argument when the points span no volume.
