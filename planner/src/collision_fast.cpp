@@ -419,15 +419,17 @@ struct FastCollisionChecker::Impl {
     const HeadShape& shape = *shapes[which];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Vec3 centre = to_part * shape.centre_mm;
-    if (sphere_clear(shape, to_part, 0.0, limit)) {
+    // One query collects what lies within the head's sphere: with nothing there it costs what a
+    // stop-at-the-first query would, and near material it spares a second traversal.
+    Window w;
+    any_within(centre, shape.bounding_radius_mm, limit, &w);
+    if (w.beads.empty() && w.triangles.empty()) {
       ++stats.decided_free_early;
       return true;
     }
     // Near material the pose is most often free: screen the obstacles first, so rays and FCL
     // see only beads no face plane of the head separates from it. The platform's triangles get
     // the exact test itself (few reach the window).
-    Window w;
-    any_within(centre, shape.bounding_radius_mm, limit, &w);
     ++stats.passed_exact;
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     for (const auto* t : w.triangles)
