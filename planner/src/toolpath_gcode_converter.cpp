@@ -213,14 +213,23 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
   const std::size_t base = next_id_;
   std::vector<std::size_t> waypoint_line;         // local index -> input line
   Toolpath* run = nullptr;
-  // The dialect carries no thickness: beads (for collision checking) are 0.2 mm by the default width.
-  auto add_waypoint = [&](const Vec3& position, const Vec3& orientation, std::size_t line) {
+  // The dialect carries no thickness: the beads the collision checks see take the profile's
+  // default width and the thickness the host's material amount gives over it (E times the
+  // filament's cross-section is the bead's volume), kept within the profile's thickness range.
+  const double filament_area = 0.25 * kPi * profile_.filament_diameter_mm * profile_.filament_diameter_mm;
+  auto thickness_of = [&](const ToolpathLine& l) {
+    const double length = (l.to_mm - l.from_mm).norm();
+    const double volume = l.e_amount_mm * filament_area / profile_.extrusion_multiplier;
+    const double t = length > 0.0 ? volume / (profile_.default_width_mm * length) : profile_.thickness_min_mm;
+    return std::clamp(t, profile_.thickness_min_mm, profile_.thickness_max_mm);
+  };
+  auto add_waypoint = [&](const Vec3& position, const Vec3& orientation, std::size_t line, double thickness) {
     Waypoint w;
     w.position_mm = position;
     w.orientation = orientation;
     w.id = base + waypoint_line.size();
     w.source_line = std::uint32_t(line);
-    w.thickness_mm = 0.2;
+    w.thickness_mm = thickness;
     w.width_mm = profile_.default_width_mm;
     run->waypoints.push_back(w);
     waypoint_line.push_back(line);
@@ -240,9 +249,9 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       layer.support = l.tool != 0 && l.tool == profile_.support_tool;
       job.layers.push_back(std::move(layer));
       run = &job.layers.back().toolpaths.emplace_back();
-      start_id[i] = add_waypoint(l.from_mm, l.from_orientation, l.line);
+      start_id[i] = add_waypoint(l.from_mm, l.from_orientation, l.line, thickness_of(l));
     }
-    target_id[i] = add_waypoint(l.to_mm, l.orientation, l.line);
+    target_id[i] = add_waypoint(l.to_mm, l.orientation, l.line, thickness_of(l));
   }
   report_.toolpaths += job.layers.size();
   report_.waypoints += waypoint_line.size();
