@@ -32,6 +32,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"unavoidable_list", std::move(unavoidable_list)},
           {"edge_fallbacks", cs.edge_fallbacks},
           {"breaks_for_collision", cs.breaks_for_collision},
+          {"resumes_moved", cs.resumes_moved},
           {"colliding_edges_printed", cs.colliding_edges_printed},
           {"note", note}};
 }

@@ -1,8 +1,6 @@
 #include "maam/planner.hpp"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -397,21 +395,35 @@ class Planner {
       const bool forced = i < force_break_.size() && force_break_[i];
       if (needs_break || forced) {
         result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
-        // A break for a collision resumes in the arrival's rotary pose: the segment is printed
-        // without turning, and that resume pose is checked too.
-        const std::array<double, 2> r_resume = forced ? q.rotary_rad : resume_rotary(prev, q, length, tool);
+        // A break for a collision resumes in the arrival's rotary pose, so the segment is printed
+        // without turning; when that pose or its sweep collides, the nearest free candidate of
+        // the two waypoints' columns takes its place (the segment then turns a little), and only
+        // when none is free the collision is printed and counted.
+        std::array<double, 2> r_resume = forced ? q.rotary_rad : resume_rotary(prev, q, length, tool);
         if (forced && settings_.validity) {
-          AxisConfig r;
-          r.rotary_rad = r_resume;
-          r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
-          if (!settings_.validity->is_valid({&prev.waypoint, r, tool}) ||
-              (settings_.motion && !settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool})))
-          {
-            ++result_.summary.collision.colliding_edges_printed;
-            if (std::getenv("MAAM_DEBUG_BREAK"))
-              std::fprintf(stderr, "break at %zu->%zu len %.3f prev rot %.4f %.4f  q rot %.4f %.4f  pose_free %d\n", prev.waypoint.id, w.id, length,
-                           prev.axes.rotary_rad[0], prev.axes.rotary_rad[1], q.rotary_rad[0], q.rotary_rad[1],
-                           int(settings_.validity->is_valid({&prev.waypoint, r, tool})));
+          auto free_resume = [&](const std::array<double, 2>& rotary) {
+            AxisConfig r;
+            r.rotary_rad = rotary;
+            r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, rotary, model_.tool_offset(tool));
+            if (!model_.linear_in_range(r.linear_mm)) return false;
+            return settings_.validity->is_valid({&prev.waypoint, r, tool}) &&
+                   (!settings_.motion || settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool}));
+          };
+          if (!free_resume(r_resume)) {
+            std::vector<std::array<double, 2>> options;
+            for (const std::size_t k : {i, i - 1})
+              if (k < columns_.size())
+                for (const CandidateNode& node : columns_[k]) options.push_back(model_.unwrap(node.rotary_rad, q.rotary_rad));
+            std::stable_sort(options.begin(), options.end(), [&](const auto& x, const auto& y) {
+              return rotary_distance(x, q.rotary_rad, model_.continuous()) < rotary_distance(y, q.rotary_rad, model_.continuous());
+            });
+            const auto found = std::find_if(options.begin(), options.end(), free_resume);
+            if (found != options.end()) {
+              r_resume = *found;
+              ++result_.summary.collision.resumes_moved;
+            } else {
+              ++result_.summary.collision.colliding_edges_printed;
+            }
           }
         }
         AxisConfig resume;

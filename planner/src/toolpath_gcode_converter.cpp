@@ -305,6 +305,7 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       r.variant_rounds += c.variant_rounds;
       r.edge_fallbacks += c.edge_fallbacks;
       r.breaks_for_collision += c.breaks_for_collision;
+      r.resumes_moved += c.resumes_moved;
       r.colliding_edges_printed += c.colliding_edges_printed;
       for (const CollisionRecord& u : c.unavoidable)
         r.unavoidable.push_back({std::size_t(std::max(0L, unit_layer)), line_of(u.waypoint_id), u.penetration_mm, u.skipped});

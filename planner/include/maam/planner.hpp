@@ -85,6 +85,8 @@ struct CollisionSummary {
   //! with a break at each colliding edge of the chosen path.
   std::size_t edge_fallbacks = 0;
   std::size_t breaks_for_collision = 0;
+  //! Breaks whose arrival pose collided at the resume, resumed in another free candidate instead.
+  std::size_t resumes_moved = 0;
   //! Breaks whose resume pose or resumed segment still collides (printed and reported).
   std::size_t colliding_edges_printed = 0;
 };
