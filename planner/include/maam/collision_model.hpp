@@ -21,8 +21,8 @@
 namespace maam {
 
 struct CollisionSettings {
-  //! Edge sub-steps are spaced so no head point moves more than twice this between two; each is
-  //! checked with the head inflated by it [mm].
+  //! The coarsest inflation of the edge bisection: an interval in which no head point moves more
+  //! than twice this is decided by the head inflated by half its bound at its middle pose [mm].
   double sweep_inflation_mm = 0.2;
   int max_substeps = 20000;               //!< an edge needing more is treated as colliding
   //! The adaptive sweep halves a colliding interval down to this inflation before it calls the
