@@ -14,13 +14,9 @@
 
 #include "maam/pipeline.hpp"
 #include "process_heap.hpp"
+#include "reference_runs.hpp"
 
 namespace {
-
-struct Model {
-  const char* name;
-  maam::UpAxis up;
-};
 
 std::string cpu_name() {
   std::ifstream in("/proc/cpuinfo");
@@ -28,11 +24,6 @@ std::string cpu_name() {
   while (std::getline(in, line))
     if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
   return "unknown CPU";
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace
@@ -50,48 +41,36 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-compare", compare, "skip the baseline comparison inside each run");
   CLI11_PARSE(app, argc, argv);
 
-  const std::vector<Model> models{{"simple_curve", maam::UpAxis::z}, {"model_1", maam::UpAxis::z},
-                                  {"model_2", maam::UpAxis::z}, {"freeform", maam::UpAxis::z},
-                                  {"bunnyHead", maam::UpAxis::y}};
   const auto scratch = std::filesystem::temp_directory_path() / "maam_bench";
   std::filesystem::create_directories(scratch);
 
   std::string table;
   std::string timings;
-  for (const Model& m : models) {
-    const std::filesystem::path input = std::filesystem::path(shared) / m.name / "waypoint";
-    if (!std::filesystem::is_directory(input)) {
-      std::fprintf(stderr, "maam-bench-plan: %s not found; skipping %s\n", input.string().c_str(), m.name);
-      continue;
-    }
-    std::vector<double> wall;
-    nlohmann::json report;
-    for (int i = 0; i < repeat; ++i) {
-      maam::PipelineOptions o;
-      o.input = input;
-      o.machine = "reference_platform_bc";
-      o.collision = false;
-      o.up_axis = m.up;
-      o.compare_baseline = compare;
-      const auto t0 = std::chrono::steady_clock::now();
-      const maam::PipelineResult r = maam::run_pipeline(o);
-      std::ofstream(scratch / (std::string(m.name) + ".gcode"), std::ios::binary) << r.gcode;
-      std::ofstream(scratch / (std::string(m.name) + ".json"), std::ios::binary) << r.report_json;
-      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      report = nlohmann::json::parse(r.report_json);
-    }
-    const auto& ba = report["before_after"];
-    table += fmt::format("| {} | {} | {:.2f}% | {:.2f}% | {} | {} |\n", m.name, report["waypoints"]["read"].get<std::size_t>(),
-                         compare ? 100.0 * ba["baseline"]["out_of_band_share"].get<double>() : -1.0,
-                         100.0 * report["executed"]["out_of_band_share"].get<double>(),
-                         report["breaks"]["count"].get<std::size_t>(),
-                         report["singular"]["waypoints"].get<std::size_t>());
-    const auto& t = report["timings_s"];
-    timings += fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", m.name, median(wall),
-                           t["profile"].get<double>(), t["read"].get<double>(), t["thickness"].get<double>(),
-                           t["plan"].get<double>(), t["write"].get<double>(), t["verify"].get<double>());
-    std::fprintf(stderr, "maam-bench-plan: %s median %.3f s\n", m.name, median(wall));
-  }
+  maam::bench::run_reference_models(
+      shared, repeat, "maam-bench-plan",
+      [&](maam::PipelineOptions& o) {
+        o.machine = "reference_platform_bc";
+        o.collision = false;
+        o.compare_baseline = compare;
+      },
+      [&](const maam::bench::ReferenceModel& m, const maam::PipelineResult& r) {
+        std::ofstream(scratch / (std::string(m.name) + ".gcode"), std::ios::binary) << r.gcode;
+        std::ofstream(scratch / (std::string(m.name) + ".json"), std::ios::binary) << r.report_json;
+      },
+      [&](const maam::bench::ReferenceModel& m, double wall_s, const nlohmann::json& report) {
+        const auto& ba = report["before_after"];
+        table += fmt::format("| {} | {} | {:.2f}% | {:.2f}% | {} | {} |\n", m.name,
+                             report["waypoints"]["read"].get<std::size_t>(),
+                             compare ? 100.0 * ba["baseline"]["out_of_band_share"].get<double>() : -1.0,
+                             100.0 * report["executed"]["out_of_band_share"].get<double>(),
+                             report["breaks"]["count"].get<std::size_t>(),
+                             report["singular"]["waypoints"].get<std::size_t>());
+        const auto& t = report["timings_s"];
+        timings += fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", m.name, wall_s,
+                               t["profile"].get<double>(), t["read"].get<double>(), t["thickness"].get<double>(),
+                               t["plan"].get<double>(), t["write"].get<double>(), t["verify"].get<double>());
+        std::fprintf(stderr, "maam-bench-plan: %s median %.3f s\n", m.name, wall_s);
+      });
 
   std::string md;
   md += fmt::format("Machine: {}, {} hardware threads. Runs per model: {} (median wall time).\n\n", cpu_name(),
