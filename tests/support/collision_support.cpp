@@ -1,32 +1,16 @@
 #include "collision_support.hpp"
 
-#include <charconv>
 #include <sstream>
 
 #include "maam/collision_exact.hpp"
 #include "maam/collision_fixtures.hpp"
 #include "maam/collision_model.hpp"
 #include "maam/gcode_executor.hpp"
+#include "maam/gcode_words.hpp"
 #include "maam/layer_thickness.hpp"
 #include "maam/waypoint_reader.hpp"
 
 namespace maam::test {
-namespace {
-
-//! The value of `letter` on a G-code line, if present.
-std::optional<double> word(std::string_view line, char letter) {
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    if (line[i] == ';') break;
-    if (line[i] != letter || (i > 0 && line[i - 1] != ' ')) continue;
-    double v = 0.0;
-    const auto r = std::from_chars(line.data() + i + 1, line.data() + line.size(), v);
-    if (r.ec == std::errc()) return v;
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
 void PrintTo(const CollisionFixtureCase& f, std::ostream* os) { *os << f.name; }
 
 std::vector<CollisionFixtureCase> collision_fixture_cases() {
@@ -84,11 +68,14 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
   const char letters[5] = {profile.linear[0].letter, profile.linear[1].letter, profile.linear[2].letter,
                            profile.rotary[0].letter, profile.rotary[1].letter};
   for (std::size_t i = 0; i < lines.size(); ++i) {
-    for (int k = 0; k < 5; ++k)
-      if (const auto v = word(lines[i], letters[k])) {
-        if (k < 3) current.linear_mm[k] = *v;
-        else current.rotary_rad[std::size_t(k - 3)] = deg_to_rad(*v);
-      }
+    GcodeWords words;
+    if (parse_gcode_words(lines[i].substr(0, lines[i].find(';')), words).empty())
+      for (int k = 0; k < 5; ++k)
+        if (words.has(letters[k]) && !words.is_flag(letters[k])) {
+          const double v = words.get(letters[k]);
+          if (k < 3) current.linear_mm[k] = v;
+          else current.rotary_rad[std::size_t(k - 3)] = deg_to_rad(v);
+        }
     axes[i + 1] = current;  // 1-based line numbers
   }
 
