@@ -1,7 +1,6 @@
 // Further machine parts from the profile: read with their frame, and missed by the head as the
 // platform is, whether they ride on the table with the part or stay fixed in the machine frame.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include "maam/error.hpp"
 #include "maam/machine_meshes.hpp"
 #include "maam/machine_profile.hpp"
+#include "e2e_support.hpp"
 #include "test_machines.hpp"
 
 namespace maam {
@@ -23,13 +23,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const fs::path kProfiles = fs::path(MAAM_SOURCE_DIR) / "machine_profiles";
-
-fs::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / ("maam_parts_" + std::to_string(::getpid())) / info->name();
-  fs::create_directories(dir);
-  return dir;
-}
 
 json reference_with_parts() {
   std::ifstream in(kProfiles / "reference_platform_bc.json");
@@ -43,7 +36,7 @@ json reference_with_parts() {
 }
 
 std::string load_error(const json& j) {
-  const fs::path file = scratch() / "profile.json";
+  const fs::path file = test::scratch_dir("parts") / "profile.json";
   std::ofstream(file) << j.dump(2);
   try {
     load_machine_profile(file);
@@ -54,7 +47,7 @@ std::string load_error(const json& j) {
 }
 
 TEST(MachineParts, ProfileReadsThemWithTheirFrameAndNamesBadFields) {
-  const fs::path file = scratch() / "profile.json";
+  const fs::path file = test::scratch_dir("parts") / "profile.json";
   std::ofstream(file) << reference_with_parts().dump(2);
   const MachineProfile m = load_machine_profile(file);
   ASSERT_EQ(m.machine_parts.size(), 2u);
