@@ -21,8 +21,9 @@ std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
 
 ExactCollisionChecker::ExactCollisionChecker(const CollisionModel& model) : model_(model) {
   const auto& beads = model.beads();
+  boxes_.resize(beads.size());
   for (std::size_t i = 0; i < beads.size(); ++i) {
-    Vec3 lo, hi;
+    auto& [lo, hi] = boxes_[i];
     bead_bounds(beads[i], lo, hi);
     const auto a = cell_of(lo, cell_mm_), b = cell_of(hi, cell_mm_);
     for (std::int64_t x = a[0]; x <= b[0]; ++x)
@@ -56,8 +57,7 @@ ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& he
           if (beads[i].order > order_limit) break;  // the rest of the cell is printed later
           if (seen_[i] == query_) continue;
           seen_[i] = query_;
-          Vec3 blo, bhi;
-          bead_bounds(beads[i], blo, bhi);
+          const auto& [blo, bhi] = boxes_[i];
           if ((blo.array() <= hi.array()).all() && (bhi.array() >= lo.array()).all()) o.beads.push_back(&beads[i]);
         }
       }

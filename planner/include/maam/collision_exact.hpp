@@ -41,6 +41,7 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
   const CollisionModel& model_;
   double cell_mm_ = 4.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;  //!< bead indices, in print order
+  std::vector<std::array<Vec3, 2>> boxes_;  //!< per bead: lower and upper corner
   std::vector<const std::array<Vec3, 3>*> platform_, frame_;
   mutable std::vector<std::uint32_t> seen_;  //!< per bead: the query that last took it
   mutable std::uint32_t query_ = 0;
