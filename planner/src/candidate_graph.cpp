@@ -18,7 +18,7 @@ double rotary_distance(const std::array<double, 2>& a, const std::array<double, 
 
 std::vector<int> shortest_path(std::span<const CandidateColumn> columns,
                                const std::array<double, 2>& start_rotary_rad,
-                               const std::array<bool, 2>& continuous, const EdgeFilter& edge_ok) {
+                               const std::array<bool, 2>& continuous) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   if (columns.empty()) return {};
   for (const auto& column : columns)
@@ -33,45 +33,25 @@ std::vector<int> shortest_path(std::span<const CandidateColumn> columns,
     cost[j] = rotary_distance(start_rotary_rad, columns[0][j].rotary_rad, continuous);
 
   std::vector<double> next;
-  std::vector<std::pair<double, int>> order;
   for (std::size_t i = 1; i < columns.size(); ++i) {
     const CandidateColumn& from = columns[i - 1];
     const CandidateColumn& to = columns[i];
     next.assign(to.size(), kInf);
     int* back_i = back.data() + offset[i];
-    for (std::size_t b = 0; b < to.size(); ++b) {
-      if (!edge_ok) {
-        for (std::size_t a = 0; a < from.size(); ++a) {
-          if (cost[a] == kInf) continue;
-          const double c = cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous);
-          if (c < next[b]) {  // strict: the lower predecessor index wins ties
-            next[b] = c;
-            back_i[b] = int(a);
-          }
-        }
-        continue;
-      }
-      // With a filter, edges are tried cheapest first (ties: lower index) and the first that
-      // passes wins: the same result as filtering every edge, with far fewer (costly) checks.
-      order.clear();
-      for (std::size_t a = 0; a < from.size(); ++a)
-        if (cost[a] != kInf)
-          order.push_back({cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous), int(a)});
-      std::sort(order.begin(), order.end());
-      for (const auto& [c, a] : order)
-        if (edge_ok(i - 1, from[std::size_t(a)], to[b])) {
+    for (std::size_t b = 0; b < to.size(); ++b)
+      for (std::size_t a = 0; a < from.size(); ++a) {
+        const double c = cost[a] + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous);
+        if (c < next[b]) {  // strict: the lower predecessor index wins ties
           next[b] = c;
-          back_i[b] = a;
-          break;
+          back_i[b] = int(a);
         }
-    }
+      }
     cost.swap(next);
   }
 
-  int best = -1;
-  for (std::size_t j = 0; j < cost.size(); ++j)
-    if (cost[j] < kInf && (best < 0 || cost[j] < cost[std::size_t(best)])) best = int(j);
-  if (best < 0) return {};
+  int best = 0;
+  for (std::size_t j = 1; j < cost.size(); ++j)
+    if (cost[j] < cost[std::size_t(best)]) best = int(j);
 
   std::vector<int> path(columns.size());
   path.back() = best;

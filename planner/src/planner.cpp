@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "maam/candidate_graph.hpp"
+#include "maam/lazy_path_search.hpp"
 #include "maam/feed.hpp"
 
 namespace maam {
@@ -160,28 +161,31 @@ class Planner {
     if (directions_.size() < n) directions_.resize(n);
     skipped_.assign(n, false);
     force_break_.assign(n, false);
+    if (node_free_.size() < n) node_free_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       CandidateColumn& column = columns_[i];
       column.clear();
       directions_[i].assign(1, orientation[i]);
       model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)], 0,
                         column);
-      if (settings_.validity && !column.empty()) {
-        CandidateColumn own = column;
-        std::erase_if(column, [&](const CandidateNode& node) {
-          return !settings_.validity->is_valid(pose(path.waypoints[i], node, tool));
-        });
-        if (column.empty()) resolve_collision(l, path.waypoints[i], processed[i], tool, own, i);
-      }
+      node_free_[i].assign(column.size(), -1);
       result_.summary.nodes += column.size();
     }
-    EdgeFilter edge_ok;
-    if (settings_.motion) {
-      edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
-        return settings_.motion->check_motion(pose(path.waypoints[column], a, tool),
-                                              pose(path.waypoints[column + 1], b, tool));
-      };
-    }
+    // Poses and sweeps are checked lazily, on the paths the search tries: the other IK branch of
+    // a waypoint is rarely looked at. Column offsets shift with each stretch; the search numbers
+    // its columns from the stretch's first.
+    std::size_t first = 0;
+    const NodeFilter node_ok = [&](std::size_t column, std::size_t node) {
+      const std::size_t k = first + column;
+      signed char& known = node_free_[k][node];
+      if (known < 0) known = settings_.validity->is_valid(pose(path.waypoints[k], columns_[k][node], tool)) ? 1 : 0;
+      return known == 1;
+    };
+    const EdgeFilter edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
+      const std::size_t k = first + column;
+      return !settings_.motion ||
+             settings_.motion->check_motion(pose(path.waypoints[k], a, tool), pose(path.waypoints[k + 1], b, tool));
+    };
     std::array<double, 2> start = machine_rotary_;
     for (std::size_t i = 0; i < n;) {
       if (columns_[i].empty()) {
@@ -193,17 +197,31 @@ class Planner {
       std::size_t end = i;
       while (end < n && !columns_[end].empty()) ++end;
       const std::span<const CandidateColumn> stretch(columns_.data() + i, end - i);
-      std::vector<int> picks = shortest_path(stretch, start, model_.continuous(), edge_ok);
-      if (picks.empty() && edge_ok) {
-        // No chain of free edges: keep every waypoint, take the shortest path, and break the
-        // toolpath at each colliding edge (the head reorients off the part during the travel).
-        ++result_.summary.collision.edge_fallbacks;
-        picks = shortest_path(stretch, start, model_.continuous());
-        for (std::size_t k = 1; k < picks.size(); ++k)
-          if (!edge_ok(i + k - 1, stretch[k - 1][std::size_t(picks[k - 1])], stretch[k][std::size_t(picks[k])])) {
-            force_break_[i + k] = true;
+      first = i;
+      std::vector<int> picks;
+      if (settings_.validity) {
+        LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok);
+        if (found.no_free_node) {
+          // Every pose of this waypoint collides: its column becomes the free variants (or the
+          // least-penetrating pose, or nothing when skipped), and the stretch is searched again.
+          const std::size_t k = i + *found.no_free_node;
+          resolve_collision(l, path.waypoints[k], processed[k], tool, CandidateColumn(columns_[k]), k);
+          node_free_[k].assign(columns_[k].size(), 1);  // free variants, or the pose settled for
+          continue;
+        }
+        if (found.edges_blocked) {
+          // No chain of free edges: keep every waypoint, take the shortest path over the free
+          // poses, and break the toolpath at each colliding edge (the head reorients off the part
+          // during the travel).
+          ++result_.summary.collision.edge_fallbacks;
+          for (const std::size_t c : found.failing_edges) {
+            force_break_[i + c] = true;
             ++result_.summary.collision.breaks_for_collision;
           }
+        }
+        picks = std::move(found.picks);
+      } else {
+        picks = shortest_path(stretch, start, model_.continuous());
       }
       for (std::size_t k = i; k < end; ++k) {
         const CandidateNode& node = stretch[k - i][std::size_t(picks[k - i])];
@@ -222,6 +240,7 @@ class Planner {
     CollisionSummary& summary = result_.summary.collision;
     ++summary.waypoints_colliding;
     CandidateColumn& column = columns_[i];
+    column.clear();
     std::vector<Vec3>& dirs = directions_[i];
     const Vec3 n = dirs[0];
     const int sa = model_.chain().singular_axis();
@@ -470,6 +489,9 @@ class Planner {
   std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
   std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision
   std::vector<bool> force_break_;         //!< the edge into this waypoint collides: break before it
+  //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,
+  //! not bools: the checks may fill them from several threads.
+  std::vector<std::vector<signed char>> node_free_;
 };
 
 }  // namespace

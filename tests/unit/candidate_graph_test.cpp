@@ -25,14 +25,11 @@ double path_cost(const std::vector<CandidateColumn>& columns, const std::vector<
 
 //! Every path, enumerated: the reference the dynamic program must match.
 double brute_force(const std::vector<CandidateColumn>& columns, const std::array<double, 2>& start,
-                   const std::array<bool, 2>& continuous, const EdgeFilter& edge_ok) {
+                   const std::array<bool, 2>& continuous) {
   double best = std::numeric_limits<double>::infinity();
   std::vector<int> path(columns.size(), 0);
   while (true) {
-    bool ok = true;
-    for (std::size_t i = 1; i < columns.size() && ok; ++i)
-      ok = !edge_ok || edge_ok(i - 1, columns[i - 1][std::size_t(path[i - 1])], columns[i][std::size_t(path[i])]);
-    if (ok) best = std::min(best, path_cost(columns, path, start, continuous));
+    best = std::min(best, path_cost(columns, path, start, continuous));
     std::size_t i = 0;
     while (i < columns.size() && ++path[i] == int(columns[i].size())) path[i++] = 0;
     if (i == columns.size()) break;
@@ -54,19 +51,9 @@ TEST(CandidateGraph, ShortestPathEqualsBruteForceOnRandomGraphs) {
     }
     const std::array<bool, 2> continuous{c % 2 == 0, true};
     const std::array<double, 2> start{angle(rng), angle(rng)};
-    // Drop about a fifth of the edges, deterministically per edge.
-    const EdgeFilter filter = [](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
-      return std::fmod(std::abs(a.rotary_rad[0] * 7.0 + b.rotary_rad[1] * 3.0 + double(column)), 1.0) > 0.2;
-    };
-    const std::vector<int> dp = shortest_path(columns, start, continuous, filter);
-    const double expected = brute_force(columns, start, continuous, filter);
-    if (std::isinf(expected)) {
-      EXPECT_TRUE(dp.empty()) << "case " << c;
-      continue;
-    }
+    const std::vector<int> dp = shortest_path(columns, start, continuous);
+    const double expected = brute_force(columns, start, continuous);
     ASSERT_EQ(dp.size(), columns.size()) << "case " << c;
-    for (std::size_t i = 1; i < columns.size(); ++i)
-      EXPECT_TRUE(filter(i - 1, columns[i - 1][std::size_t(dp[i - 1])], columns[i][std::size_t(dp[i])]));
     EXPECT_NEAR(path_cost(columns, dp, start, continuous), expected, 1e-9) << "case " << c;
   }
 }

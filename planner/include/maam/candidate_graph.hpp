@@ -26,14 +26,15 @@ using CandidateColumn = std::vector<CandidateNode>;
 double rotary_distance(const std::array<double, 2>& a, const std::array<double, 2>& b,
                        const std::array<bool, 2>& continuous);
 
-//! Optional edge filter (e.g. a swept-volume collision check): false removes the edge.
+//! Edge filter (e.g. a swept-volume collision check): false removes the edge.
 using EdgeFilter = std::function<bool(std::size_t column, const CandidateNode& from, const CandidateNode& to)>;
 
-//! Index of the chosen node per column; empty when some column is empty or no path exists.
-//! The first column's nodes cost their distance from `start_rotary_rad`. Ties go to the lower
-//! node index, so the result is deterministic. O(sum |N_i||N_i+1|) time, O(sum |N_i|) memory.
+//! Index of the chosen node per column; empty when some column is empty. The first column's
+//! nodes cost their distance from `start_rotary_rad`. Ties go to the lower node index, so the
+//! result is deterministic. O(sum |N_i||N_i+1|) time, O(sum |N_i|) memory. With validity checks,
+//! lazy_shortest_path (lazy_path_search.hpp).
 std::vector<int> shortest_path(std::span<const CandidateColumn> columns,
                                const std::array<double, 2>& start_rotary_rad,
-                               const std::array<bool, 2>& continuous, const EdgeFilter& edge_ok = {});
+                               const std::array<bool, 2>& continuous);
 
 }  // namespace maam
