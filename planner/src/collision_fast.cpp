@@ -107,6 +107,10 @@ struct FastCollisionChecker::Impl {
     bool collect;
     bool found;
     Window* window;
+    //! Set: beads the head's face planes, pushed out by `grow`, separate from the head are passed over.
+    const ConvexPolytope* screen = nullptr;
+    const Eigen::Isometry3d* to_head = nullptr;
+    double grow = 0.0;
   };
 
   explicit Impl(const CollisionModel& m) : model(m) {
@@ -287,6 +291,7 @@ struct FastCollisionChecker::Impl {
       d = (closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm();
     }
     if (d > q->radius) return false;
+    if (b && q->screen && beyond_a_face(*q->screen, placed(*b, *q->to_head), q->grow)) return false;
     q->found = true;
     if (q->collect) {
       if (b) q->window->beads.push_back(b);
@@ -300,11 +305,15 @@ struct FastCollisionChecker::Impl {
   //! Whether any obstacle of order <= limit comes within `radius` of `centre`; with `window`,
   //! collects all of them.
   bool any_within(const Vec3& centre, double radius, std::size_t limit, Window* window) const {
-    ++stats.point_queries;
     Query q{this, limit, centre, radius, window != nullptr, false, window};
+    return run(q);
+  }
+
+  bool run(Query& q) const {
+    ++stats.point_queries;
     RTCPointQuery pq;
-    pq.x = float(centre.x()), pq.y = float(centre.y()), pq.z = float(centre.z());
-    pq.radius = float(radius) * (1.0f + 1e-6f) + kQueryPad_mm;
+    pq.x = float(q.centre.x()), pq.y = float(q.centre.y()), pq.z = float(q.centre.z());
+    pq.radius = float(q.radius) * (1.0f + 1e-6f) + kQueryPad_mm;
     pq.time = 0.0f;
     RTCPointQueryContext ctx;
     rtcInitPointQueryContext(&ctx);
@@ -312,10 +321,14 @@ struct FastCollisionChecker::Impl {
     return q.found;
   }
 
-  //! Whether no obstacle of order <= limit comes within the shape's bounding sphere grown by
-  //! `grow`: then the placed shape (and anything within `grow` of it) is free.
-  bool sphere_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
-    return !any_within(to_part * shape.centre_mm, shape.bounding_radius_mm + grow, limit, nullptr);
+  //! Whether the placed shape grown by `grow` is proven free of the obstacles of order <= limit:
+  //! nothing within its bounding sphere, or only beads one of its face planes separates. A
+  //! platform triangle in the sphere leaves it unproven.
+  bool grown_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    Query q{this, limit, to_part * shape.centre_mm, shape.bounding_radius_mm + grow, false, false, nullptr,
+            &shape.hull, &to_head, grow};
+    return !run(q);
   }
 
   //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
@@ -518,7 +531,8 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   ++m.stats.edge_checks;
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
   const CollisionModel& model = m.model;
-  const HeadShape& shape = model.swept_head();
+  // Every pose of an interval holds the head within half the bound of the head at its middle pose.
+  const HeadShape& shape = model.head();
   m.activate(limit);
   bool whole = true;  // the first interval tested is the whole move
   const auto interval_test = [&](const AxisConfig& mid, double bound) {
@@ -526,7 +540,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     const bool first = whole;
     whole = false;
     if (m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * bound) &&
-        m.sphere_clear(shape, to_part, 0.5 * bound, limit)) {
+        m.grown_clear(shape, to_part, 0.5 * bound, limit)) {
       if (first) ++m.stats.edges_free_early;
       return CollisionModel::Interval::free;
     }

@@ -28,6 +28,7 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
   if (!(settings.sweep_inflation_mm > 0.0)) throw std::invalid_argument("collision: sweep inflation must be > 0");
   head_ = make_head_shape(head_mesh, profile.tip_clearance_mm);
   swept_ = inflate_head_shape(head_, settings.sweep_inflation_mm);
+  for (const Vec3& v : swept_.hull.vertices) reach_mm_ = std::max(reach_mm_, v.norm());
   if (!(settings.min_sweep_inflation_mm > 0.0 && settings.min_sweep_inflation_mm <= settings.sweep_inflation_mm))
     throw std::invalid_argument("collision: the minimum sweep inflation must be in (0, sweep inflation]");
   for (double e = settings.sweep_inflation_mm;; e *= 0.5) {
@@ -133,15 +134,17 @@ Vec3 turned(const RotaryAxis& axis, double angle, const Vec3& x) {
 CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool) const {
   SweepEnd e;
   e.q = q;
-  const Vec3 centre = profile_.tools[std::size_t(tool)].offset_mm + swept_.centre_mm;  // carriage frame
-  const Vec3 machine = chain_.head_to_machine(q) * centre;
+  const Vec3 tip = profile_.tools[std::size_t(tool)].offset_mm;  // carriage frame
+  const Eigen::Isometry3d to_machine = chain_.head_to_machine(q);
+  const Vec3 machine = to_machine * tip;
+  e.tip_part_mm = chain_.part_to_machine(q.rotary_rad).inverse(Eigen::Isometry) * machine;
   const auto& axes = profile_.rotary;
   for (std::size_t j = 0; j < 2; ++j) {
     // Axis j turns about its zero-pose line in the frame reached after the rotations (and, for a
     // table axis, the linear move) that act on a head point before it.
     Vec3 y;
     if (axes[j].side == AxisSide::head) {
-      y = centre;
+      y = tip;
       if (j == 0 && axes[1].side == AxisSide::head) y = turned(axes[1], q.rotary_rad[1], y);
     } else {
       y = machine;  // the table axis nearest the base turns the machine frame itself
@@ -154,23 +157,26 @@ CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool
 }
 
 double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const {
-  // A head point's velocity relative to the part is the sum of each axis' contribution, each
-  // carried rigidly by the axes outside it: |dL| for the linear move and, per rotary axis, its
-  // rate times the point's distance from its line in its own frame. That distance is at most the
-  // bounding-sphere centre's distance at the nearer end of the move, plus the radius, plus what the
-  // centre moved in that frame since: at most half the summed contributions of the axes inside.
+  // The head moves rigidly: a head point p (head frame, tip at the origin) is at tip(t) + R(t) p.
+  // R turns by at most the summed rotary turns between any two poses of the move, so R(t) p stays
+  // within turns * |p| / 2 of R(mid) p. The tip runs from one end's tip to the other's, off the
+  // chord by at most a/8, a bounding its acceleration (f(0) = f(1) = 0 gives |f| <= max|f''| / 8):
+  // it stays within chord / 2 + a / 4 of its place at mid. The acceleration comes through the
+  // chain, axis by axis from the tip out: a rotation at rate w about a line at distance r adds
+  // w^2 r + 2 w v to a point moving at speed v, and w r to its speed; the linear move adds only
+  // speed. r is the larger end's distance plus half the speed the point has in that axis' frame.
   const double dl = (b.q.linear_mm - a.q.linear_mm).norm();
-  const double radius = swept_.bounding_radius_mm;
-  double inside = 0.0;  // speed bound of a head point in the current axis' frame, rotary part
-  double bound = dl;
+  double speed = 0.0, accel = 0.0, turns = 0.0;
+  bool linear_added = false;
   for (const std::size_t j : inner_first_) {
-    const double turn = std::abs(b.q.rotary_rad[j] - a.q.rotary_rad[j]);
-    const double carried = inside + (linear_inside_[j] ? dl : 0.0);
-    const double lever = std::max(a.axis_distance_mm[j], b.axis_distance_mm[j]) + radius + 0.5 * carried;
-    inside += turn * lever;
-    bound += turn * lever;
+    if (linear_inside_[j] && !linear_added) speed += dl, linear_added = true;
+    const double w = std::abs(b.q.rotary_rad[j] - a.q.rotary_rad[j]);
+    const double lever = std::max(a.axis_distance_mm[j], b.axis_distance_mm[j]) + 0.5 * speed;
+    accel += w * w * lever + 2.0 * w * speed;
+    speed += w * lever;
+    turns += w;
   }
-  return bound;
+  return (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel + turns * reach_mm_;
 }
 
 double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
@@ -181,7 +187,6 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
                                 const IntervalTest& interval_test, const LeafTest& leaf_free) const {
   struct Part {
     SweepEnd a, b;
-    double parent_bound;
   };
   const SweepEnd a = sweep_end(from, tool), b = sweep_end(unwrap_to(from, to_in), tool);
   const double whole = bound_between(a, b);
@@ -200,16 +205,15 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
     if (leaf_free(mid, k)) return true;
     if (k + 1 == levels_.size()) return false;  // within the finest inflation of material
     const SweepEnd m = sweep_end(mid, tool);
-    return self(self, p, m, std::min(bound_between(p, m), 0.5 * d)) &&
-           self(self, m, q, std::min(bound_between(m, q), 0.5 * d));
+    return self(self, p, m, bound_between(p, m)) && self(self, m, q, bound_between(m, q));
   };
-  std::vector<Part> level{{a, b, 2.0 * whole}}, next;
+  std::vector<Part> level{{a, b}}, next;
+  double intervals = 0.0;
   while (!level.empty()) {
     next.clear();
     for (const Part& p : level) {
-      // Half of the parent's bound holds on each half too: taking the smaller one keeps the
-      // depth within log2 of the step count the whole move's bound asks for.
-      const double d = std::min(bound_between(p.a, p.b), 0.5 * p.parent_bound);
+      if (++intervals > budget) return false;
+      const double d = bound_between(p.a, p.b);
       AxisConfig mid;
       mid.linear_mm = 0.5 * (p.a.q.linear_mm + p.b.q.linear_mm);
       for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (p.a.q.rotary_rad[j] + p.b.q.rotary_rad[j]);
@@ -223,8 +227,8 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
         if (found == Interval::colliding) return false;
       }
       const SweepEnd m = sweep_end(mid, tool);
-      next.push_back({p.a, m, d});
-      next.push_back({m, p.b, d});
+      next.push_back({p.a, m});
+      next.push_back({m, p.b});
     }
     std::swap(level, next);
   }
@@ -267,15 +271,7 @@ bool bead_near(const HeadShape& head, const Bead& local) {
   return bead_distance(local, head.centre_mm) <= head.bounding_radius_mm;
 }
 
-bool beyond_a_face(const ConvexPolytope& poly, const Bead& local) {
-  const auto corners = core_corners(local);
-  for (const int j : poly.planes) {
-    const Vec3& n = poly.normals[std::size_t(j)];
-    const double o = poly.offsets[std::size_t(j)] + local.rounding_mm;
-    if (n.dot(corners[0]) > o && n.dot(corners[1]) > o && n.dot(corners[2]) > o && n.dot(corners[3]) > o) return true;
-  }
-  return false;
-}
+
 
 //! Whether the polytope meets the box of the rectangle thickened by the rounding on both sides.
 bool slab_intersects(const ConvexPolytope& poly, const Bead& local) {
@@ -315,6 +311,16 @@ double triangle_depth(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, 
 }
 
 }  // namespace
+
+bool beyond_a_face(const ConvexPolytope& poly, const Bead& local, double grow_mm) {
+  const auto corners = core_corners(local);
+  for (const int j : poly.planes) {
+    const Vec3& n = poly.normals[std::size_t(j)];
+    const double o = poly.offsets[std::size_t(j)] + local.rounding_mm + grow_mm;
+    if (n.dot(corners[0]) > o && n.dot(corners[1]) > o && n.dot(corners[2]) > o && n.dot(corners[3]) > o) return true;
+  }
+  return false;
+}
 
 bool bead_separated(const HeadShape& head, const Bead& local) {
   return !bead_near(head, local) || beyond_a_face(head.hull, local);

@@ -93,27 +93,23 @@ std::size_t case_count(std::size_t fallback) {
   return fallback;
 }
 
-//! Largest speed of a swept-head vertex along the move from a to b (unwrapped) between parameters
-//! t0 and t1, per unit of the whole move's parameter, from dense sampling.
-double sampled_speed(const CollisionModel& m, const AxisConfig& a, const AxisConfig& b, int tool, double t0,
-                     double t1) {
+//! Twice the farthest a swept-head vertex gets from its place at the middle pose along the move
+//! from a to b (unwrapped), from dense sampling: what motion_bound_mm must not be below.
+double sampled_reach(const CollisionModel& m, const AxisConfig& a, const AxisConfig& b, int tool) {
   const int n = 200;
-  double fastest = 0.0;
   auto at = [&](double t) {
     AxisConfig q;
     q.linear_mm = a.linear_mm + t * (b.linear_mm - a.linear_mm);
     for (std::size_t j = 0; j < 2; ++j) q.rotary_rad[j] = a.rotary_rad[j] + t * (b.rotary_rad[j] - a.rotary_rad[j]);
     return m.head_to_part(q, tool);
   };
-  Eigen::Isometry3d prev = at(t0);
-  for (int k = 1; k <= n; ++k) {
-    const double t = t0 + (t1 - t0) * double(k) / n;
-    const Eigen::Isometry3d cur = at(t);
-    for (const Vec3& v : m.swept_head().hull.vertices)
-      fastest = std::max(fastest, (cur * v - prev * v).norm() / ((t1 - t0) / n));
-    prev = cur;
+  const Eigen::Isometry3d mid = at(0.5);
+  double farthest = 0.0;
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Isometry3d cur = at(double(k) / n);
+    for (const Vec3& v : m.swept_head().hull.vertices) farthest = std::max(farthest, (cur * v - mid * v).norm());
   }
-  return fastest;
+  return 2.0 * farthest;
 }
 
 TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
@@ -139,17 +135,17 @@ TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
       const int tool = int(rng() % profile.tools.size());
       const AxisConfig bb = model.unwrap_to(a, b);
       const double whole = model.motion_bound_mm(a, b, tool);
-      const double speed = sampled_speed(model, a, bb, tool, 0.0, 1.0);
-      EXPECT_LE(speed, whole * (1.0 + 1e-6)) << "machine " << mi << " move " << i;
-      tightest = std::max(tightest, speed / whole);
-      // A part of the move, bounded from its own ends: the bound is per unit of that part.
+      const double reach = sampled_reach(model, a, bb, tool);
+      EXPECT_LE(reach, whole * (1.0 + 1e-6)) << "machine " << mi << " move " << i;
+      tightest = std::max(tightest, reach / whole);
+      // A part of the move, bounded from its own ends.
       const double t0 = 0.8 * u(rng), t1 = t0 + 0.2 * u(rng) + 1e-3;
       AxisConfig p0, p1;
       for (auto [t, q] : {std::pair{t0, &p0}, std::pair{t1, &p1}}) {
         q->linear_mm = a.linear_mm + t * (bb.linear_mm - a.linear_mm);
         for (std::size_t j = 0; j < 2; ++j) q->rotary_rad[j] = a.rotary_rad[j] + t * (bb.rotary_rad[j] - a.rotary_rad[j]);
       }
-      EXPECT_LE(sampled_speed(model, p0, p1, tool, 0.0, 1.0), model.motion_bound_mm(p0, p1, tool) * (1.0 + 1e-6))
+      EXPECT_LE(sampled_reach(model, p0, p1, tool), model.motion_bound_mm(p0, p1, tool) * (1.0 + 1e-6))
           << "machine " << mi << " part of move " << i;
     }
     EXPECT_GT(tightest, 0.2) << "machine " << mi << ": the bound is far looser than the motion";

@@ -85,10 +85,9 @@ class CollisionModel {
   Eigen::Isometry3d head_to_part(const AxisConfig& q, int tool) const;
   //! The same frame in the machine frame, where the fixed parts are.
   Eigen::Isometry3d head_to_machine(const AxisConfig& q, int tool) const;
-  //! Bound on how fast any point of the (swept) head moves relative to the part along the straight
-  //! machine move from `from` to `to` (continuous axes take the shorter way) [mm per unit of the
-  //! move's parameter]: between the poses at parameters t0 and t1 no head point moves more than
-  //! bound * |t1 - t0|.
+  //! Bound D on how far the (swept) head moves relative to the part along the straight machine
+  //! move from `from` to `to` (continuous axes take the shorter way) [mm]: at every pose of the
+  //! move each head point is within D / 2 of its place at the middle pose.
   double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
 
   //! The sweep of that move, cut by bisection. The poses of an interval with motion bound D lie
@@ -116,6 +115,7 @@ class CollisionModel {
   CollisionSettings settings_;
   HeadShape head_;
   HeadShape swept_;
+  double reach_mm_ = 0.0;  //!< farthest swept-head point from the tip
   std::vector<double> levels_;
   std::vector<HeadShape> inflated_;
   std::vector<Bead> beads_;
@@ -127,10 +127,11 @@ class CollisionModel {
   std::array<std::size_t, 2> inner_first_{0, 1};
   std::array<bool, 2> linear_inside_{true, true};
 
-  //! A pose with, per rotary axis, the distance of the swept head's bounding-sphere centre from
-  //! that axis, measured in the frame that axis turns about.
+  //! A pose with its tip in the part frame and, per rotary axis, the tip's distance from that
+  //! axis, measured in the frame that axis turns about.
   struct SweepEnd {
     AxisConfig q;
+    Vec3 tip_part_mm = Vec3::Zero();
     std::array<double, 2> axis_distance_mm{0.0, 0.0};
   };
   SweepEnd sweep_end(const AxisConfig& q, int tool) const;
@@ -142,6 +143,10 @@ class CollisionModel {
 //! True when the head's bounding sphere or a face plane of the head separates the bead (given in
 //! the head frame): a cheap proof of freedom that spares the exact test.
 bool bead_separated(const HeadShape& head, const Bead& local);
+
+//! True when a face plane of the polytope, pushed out by `grow_mm`, has the whole bead (in the
+//! polytope's frame) beyond it: the bead misses the polytope grown by a ball of that radius.
+bool beyond_a_face(const ConvexPolytope& poly, const Bead& local, double grow_mm = 0.0);
 
 //! Exact: whether the polytope and the bead share a point.
 bool bead_intersects(const ConvexPolytope& poly, const Bead& local);
