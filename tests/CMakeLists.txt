@@ -11,7 +11,8 @@ file(GLOB MAAM_TEST_SOURCES CONFIGURE_DEPENDS
 add_executable(maam_tests ${MAAM_TEST_SOURCES})
 target_link_libraries(maam_tests PRIVATE maam::planner maam_warnings GTest::gtest GTest::gtest_main fmt::fmt
   nlohmann_json::nlohmann_json)
-target_include_directories(maam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# The planner's internal headers too, for the pieces tested on their own (the worker pool).
+target_include_directories(maam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/planner/src)
 target_compile_definitions(maam_tests PRIVATE
   MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MAAM_BINARY_DIR="${PROJECT_BINARY_DIR}"

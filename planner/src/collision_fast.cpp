@@ -9,8 +9,10 @@
 #include <fcl/narrowphase/collision.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -248,19 +250,24 @@ struct FastCollisionChecker::Impl {
   }
 
   //! Instances of the layers up to the one being printed are in the top scene, later ones not.
+  //! Siblings share the scenes: the first call for a new layer switches them (calls at once are
+  //! for one layer, so none is traversing them meanwhile).
   void activate(std::size_t order_limit) const {
     const std::size_t layer = model.layer_of(order_limit);
-    if (layer == active_layer) return;
+    if (active_layer.load(std::memory_order_acquire) == layer) return;
+    const std::lock_guard lock(activation);
+    const std::size_t current = active_layer.load(std::memory_order_relaxed);
+    if (current == layer) return;
     for (std::size_t l = 0; l < instances.size(); ++l) {
       if (!instances[l]) continue;
       const bool on = l <= layer;
-      const bool was = active_layer != kNone && l <= active_layer;
+      const bool was = current != kNone && l <= current;
       if (on && !was) rtcEnableGeometry(instances[l]), rtcEnableGeometry(point_instances[l]);
       if (!on && was) rtcDisableGeometry(instances[l]), rtcDisableGeometry(point_instances[l]);
     }
     rtcCommitScene(top);
     rtcCommitScene(top_points);
-    active_layer = layer;
+    active_layer.store(layer, std::memory_order_release);
   }
 
   const Bead& bead(unsigned layer, unsigned prim) const { return model.beads()[layer_offset[layer] + prim]; }
@@ -304,12 +311,12 @@ struct FastCollisionChecker::Impl {
 
   //! Whether any obstacle of order <= limit comes within `radius` of `centre`; with `window`,
   //! collects all of them.
-  bool any_within(const Vec3& centre, double radius, std::size_t limit, Window* window) const {
+  bool any_within(CollisionStats& stats, const Vec3& centre, double radius, std::size_t limit, Window* window) const {
     Query q{this, limit, centre, radius, window != nullptr, false, window};
-    return run(q);
+    return run(stats, q);
   }
 
-  bool run(Query& q) const {
+  bool run(CollisionStats& stats, Query& q) const {
     ++stats.point_queries;
     RTCPointQuery pq;
     pq.x = float(q.centre.x()), pq.y = float(q.centre.y()), pq.z = float(q.centre.z());
@@ -324,16 +331,17 @@ struct FastCollisionChecker::Impl {
   //! Whether the placed shape grown by `grow` is proven free of the obstacles of order <= limit:
   //! nothing within its bounding sphere, or only beads one of its face planes separates. A
   //! platform triangle in the sphere leaves it unproven.
-  bool grown_clear(const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow, std::size_t limit) const {
+  bool grown_clear(CollisionStats& stats, const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow,
+                   std::size_t limit) const {
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     Query q{this, limit, to_part * shape.centre_mm, shape.bounding_radius_mm + grow, false, false, nullptr,
             &shape.hull, &to_head, grow};
-    return !run(q);
+    return !run(stats, q);
   }
 
   //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
   //! double precision a little inside the obstacle, proves a collision.
-  bool ray_proves_collision(const HeadShape& shape, const std::vector<Vec3>& ends, const Eigen::Isometry3d& to_part,
+  bool ray_proves_collision(CollisionStats& stats, const HeadShape& shape, const std::vector<Vec3>& ends, const Eigen::Isometry3d& to_part,
                             std::size_t limit) const {
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     const Vec3 origin = to_part * shape.core_mm;
@@ -408,7 +416,7 @@ struct FastCollisionChecker::Impl {
 
   //! The parts fixed in the frame are few and static: a sphere against their box first, FCL on
   //! their BVH after.
-  bool frame_free(const AxisConfig& q, int tool, std::size_t which) const {
+  bool frame_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t which) const {
     if (!frame_mesh) return true;
     const HeadShape& shape = *shapes[which];
     const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
@@ -425,9 +433,9 @@ struct FastCollisionChecker::Impl {
   }
 
   //! The head (shape 0) or an inflated head (1 + level) at q against obstacles of order <= limit.
-  bool pose_free(const AxisConfig& q, int tool, std::size_t limit, std::size_t which) const {
+  bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t which) const {
     ++stats.pose_checks;
-    if (!frame_free(q, tool, which)) return false;
+    if (!frame_free(stats, q, tool, which)) return false;
     activate(limit);
     const HeadShape& shape = *shapes[which];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
@@ -435,7 +443,7 @@ struct FastCollisionChecker::Impl {
     // One query collects what lies within the head's sphere: with nothing there it costs what a
     // stop-at-the-first query would, and near material it spares a second traversal.
     Window w;
-    any_within(centre, shape.bounding_radius_mm, limit, &w);
+    any_within(stats, centre, shape.bounding_radius_mm, limit, &w);
     if (w.beads.empty() && w.triangles.empty()) {
       ++stats.decided_free_early;
       return true;
@@ -454,7 +462,7 @@ struct FastCollisionChecker::Impl {
     for (const Bead* b : w.beads)
       if (!bead_separated(shape, placed(*b, to_head))) near.beads.push_back(b);
     if (near.beads.empty()) return true;
-    if (ray_proves_collision(shape, rays[which], to_part, limit)) {
+    if (ray_proves_collision(stats, shape, rays[which], to_part, limit)) {
       ++stats.decided_colliding_early;
       return false;
     }
@@ -481,21 +489,25 @@ struct FastCollisionChecker::Impl {
   Vec3 frame_lo = Vec3::Zero(), frame_hi = Vec3::Zero();
   std::vector<std::vector<Vec3>> rays;    //!< per shape: ray ends in the head frame
   std::vector<Vec3> probe_rays;           //!< a few of the head's, for edge probes
-  mutable std::size_t active_layer = kNone;
-  mutable CollisionStats stats;
+  mutable std::atomic<std::size_t> active_layer{kNone};
+  mutable std::mutex activation;
 };
 
-FastCollisionChecker::FastCollisionChecker(const CollisionModel& model) : impl_(std::make_unique<Impl>(model)) {}
+FastCollisionChecker::FastCollisionChecker(const CollisionModel& model) : impl_(std::make_shared<const Impl>(model)) {}
+FastCollisionChecker::FastCollisionChecker(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+FastCollisionChecker::FastCollisionChecker(FastCollisionChecker&&) noexcept = default;
+
+FastCollisionChecker FastCollisionChecker::sibling() const { return FastCollisionChecker(impl_); }
 FastCollisionChecker::~FastCollisionChecker() = default;
 
-const CollisionStats& FastCollisionChecker::stats() const { return impl_->stats; }
+const CollisionStats& FastCollisionChecker::stats() const { return stats_; }
 
 bool FastCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
-  return impl_->pose_free(q, tool, order_limit, swept ? 1 : 0);
+  return impl_->pose_free(stats_, q, tool, order_limit, swept ? 1 : 0);
 }
 
 bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
-  return impl_->pose_free(pose.axes, pose.tool, pose.waypoint->id, 0);
+  return impl_->pose_free(stats_, pose.axes, pose.tool, pose.waypoint->id, 0);
 }
 
 double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
@@ -504,7 +516,7 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double st
   const Eigen::Isometry3d to_part = impl_->model.head_to_part(pose.axes, pose.tool);
   const HeadShape& shape = impl_->model.head();
   Impl::Window w;
-  impl_->any_within(to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
+  impl_->any_within(stats_, to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
   // FCL tells which beads are in contact, so the costly contact search is skipped for them; the
   // depth is known bead by bead and the ranking needs no more once it passes the bound.
   double depth = head_penetration_mm(shape, to_part, {}, w.triangles, stop_above_mm);
@@ -517,7 +529,7 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double st
     one[0] = b;
     depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
   }
-  if (depth <= stop_above_mm && !impl_->frame_free(pose.axes, pose.tool, 0)) {
+  if (depth <= stop_above_mm && !impl_->frame_free(stats_, pose.axes, pose.tool, 0)) {
     std::vector<const std::array<Vec3, 3>*> frame;
     for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
     depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame,
@@ -527,8 +539,8 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double st
 }
 
 bool FastCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
-  Impl& m = *impl_;
-  ++m.stats.edge_checks;
+  const Impl& m = *impl_;
+  ++stats_.edge_checks;
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
   const CollisionModel& model = m.model;
   // Every pose of an interval holds the head within half the bound of the head at its middle pose.
@@ -540,22 +552,22 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     const bool first = whole;
     whole = false;
     if (m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * bound) &&
-        m.grown_clear(shape, to_part, 0.5 * bound, limit)) {
-      if (first) ++m.stats.edges_free_early;
+        m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) {
+      if (first) ++stats_.edges_free_early;
       return CollisionModel::Interval::free;
     }
     // The head itself at the middle pose of a long interval: a proven hit settles the edge before
     // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
     if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
-    ++m.stats.pose_checks;
-    if (m.ray_proves_collision(model.head(), m.probe_rays, to_part, limit)) {
-      ++m.stats.decided_colliding_early;
+    ++stats_.pose_checks;
+    if (m.ray_proves_collision(stats_, model.head(), m.probe_rays, to_part, limit)) {
+      ++stats_.decided_colliding_early;
       return CollisionModel::Interval::colliding;
     }
     return CollisionModel::Interval::unknown;
   };
   return model.sweep_free(from.axes, to.axes, to.tool, interval_test, [&](const AxisConfig& q, std::size_t level) {
-    return m.pose_free(q, to.tool, limit, 1 + level);
+    return m.pose_free(stats_, q, to.tool, limit, 1 + level);
   });
 }
 

@@ -151,19 +151,22 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   t = Clock::now();
   std::unique_ptr<CollisionModel> collision_model;
   std::unique_ptr<FastCollisionChecker> checker;
+  std::vector<FastCollisionChecker> siblings;  // one per further core, sharing the checker's scenes
+  const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   if (options.collision && !options.baseline_output) {
     const CollisionMeshes meshes = load_collision_meshes(profile);
     collision_model = std::make_unique<CollisionModel>(profile, meshes, job);
     checker = std::make_unique<FastCollisionChecker>(*collision_model);
     main_settings.validity = checker.get();
     main_settings.motion = checker.get();
+    for (unsigned k = 1; k < threads; ++k) siblings.push_back(checker->sibling());
+    for (const FastCollisionChecker& s : siblings) main_settings.parallel_checkers.push_back({&s, &s});
   }
   const double collision_setup_s = seconds_since(t);
   PlannerSettings other_settings = settings;
   other_settings.strategy = options.baseline_output ? Strategy::singularity_aware : Strategy::baseline;
 
   // The comparison runs beside the main plan; both only read the job.
-  const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   std::future<StrategyOutput> other;
   if (options.compare_baseline) {
     auto work = [&] { return plan_write_verify(job, profile, other_settings, header); };
@@ -231,7 +234,9 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
     const CollisionModelFacts facts{collision_model->head().hull.vertices.size(), profile.tip_clearance_mm,
                                     collision_model->head().bounding_radius_mm, collision_model->beads().size(),
                                     collision_model->platform().size(), collision_model->settings().sweep_inflation_mm};
-    report["collision"] = collision_json(checker->stats(), summary.collision, facts, std::move(unavoidable),
+    CollisionStats stats = checker->stats();
+    for (const FastCollisionChecker& s : siblings) stats += s.stats();
+    report["collision"] = collision_json(stats, summary.collision, facts, std::move(unavoidable),
                                          "the comparison strategy is planned without collision checking");
   } else if (options.collision) {
     report["collision"] = {{"enabled", false}, {"note", "the written baseline strategy is planned without collision checking"}};

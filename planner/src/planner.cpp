@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 
 #include "maam/candidate_graph.hpp"
-#include "maam/lazy_path_search.hpp"
 #include "maam/feed.hpp"
+#include "maam/lazy_path_search.hpp"
+#include "worker_pool.hpp"
 
 namespace maam {
 
@@ -98,7 +100,12 @@ class MachineModel {
 class Planner {
  public:
   Planner(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings)
-      : job_(job), model_(profile), settings_(settings), machine_rotary_(settings.start_rotary_rad) {}
+      : job_(job), model_(profile), settings_(settings), machine_rotary_(settings.start_rotary_rad) {
+    if (settings.validity && !settings.parallel_checkers.empty()) {
+      pool_ = std::make_unique<WorkerPool>(settings.parallel_checkers.size());
+      for_each_ = [this](std::size_t count, const std::function<void(std::size_t)>& body) { pool_->run(count, body); };
+    }
+  }
 
   PlanResult run() {
     result_.summary.collision.enabled = settings_.validity != nullptr;
@@ -178,13 +185,13 @@ class Planner {
     const NodeFilter node_ok = [&](std::size_t column, std::size_t node) {
       const std::size_t k = first + column;
       signed char& known = node_free_[k][node];
-      if (known < 0) known = settings_.validity->is_valid(pose(path.waypoints[k], columns_[k][node], tool)) ? 1 : 0;
+      if (known < 0) known = validity().is_valid(pose(path.waypoints[k], columns_[k][node], tool)) ? 1 : 0;
       return known == 1;
     };
     const EdgeFilter edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
       const std::size_t k = first + column;
-      return !settings_.motion ||
-             settings_.motion->check_motion(pose(path.waypoints[k], a, tool), pose(path.waypoints[k + 1], b, tool));
+      const MotionValidator* motion = this->motion();
+      return !motion || motion->check_motion(pose(path.waypoints[k], a, tool), pose(path.waypoints[k + 1], b, tool));
     };
     std::array<double, 2> start = machine_rotary_;
     for (std::size_t i = 0; i < n;) {
@@ -200,7 +207,7 @@ class Planner {
       first = i;
       std::vector<int> picks;
       if (settings_.validity) {
-        LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok);
+        LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_);
         if (found.no_free_node) {
           // Every pose of this waypoint collides: its column becomes the free variants (or the
           // least-penetrating pose, or nothing when skipped), and the stretch is searched again.
@@ -317,6 +324,16 @@ class Planner {
     x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
     x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
     return x ^ (x >> 31);
+  }
+
+  //! The checkers of the thread asking: the pool's helpers have their own.
+  const ValidityChecker& validity() const {
+    const std::size_t w = WorkerPool::worker();
+    return w == 0 ? *settings_.validity : *settings_.parallel_checkers[w - 1].first;
+  }
+  const MotionValidator* motion() const {
+    const std::size_t w = WorkerPool::worker();
+    return w == 0 ? settings_.motion : settings_.parallel_checkers[w - 1].second;
   }
 
   CandidatePose pose(const Waypoint& w, const CandidateNode& node, int tool) const {
@@ -492,6 +509,8 @@ class Planner {
   //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,
   //! not bools: the checks may fill them from several threads.
   std::vector<std::vector<signed char>> node_free_;
+  std::unique_ptr<WorkerPool> pool_;  //!< null without parallel checkers
+  ForEach for_each_;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -270,6 +271,7 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
     auto t = Clock::now();
     std::optional<CollisionModel> model;
     std::optional<FastCollisionChecker> checker;
+    std::vector<FastCollisionChecker> siblings;  // one per further core: the plan does not depend on them
     if (collision_) {
       // Obstacles: the platform and every bead printed so far, this unit's included (the checker
       // leaves out what is printed after the pose it tests).
@@ -280,6 +282,9 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       checker.emplace(*model);
       unit_settings.validity = &*checker;
       unit_settings.motion = &*checker;
+      for (unsigned k = 1; k < std::max(1u, std::thread::hardware_concurrency()); ++k)
+        siblings.push_back(checker->sibling());
+      for (const FastCollisionChecker& s : siblings) unit_settings.parallel_checkers.push_back({&s, &s});
     }
     report_.collision_setup_s += std::chrono::duration<double>(Clock::now() - t).count();
     t = Clock::now();
@@ -296,6 +301,7 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       if (local(s.id) != kNone) unreachable[local(s.id)] = s.reason;
     if (checker) {
       report_.collision_stats += checker->stats();
+      for (const FastCollisionChecker& s : siblings) report_.collision_stats += s.stats();
       const CollisionSummary& c = plan_result.summary.collision;
       CollisionSummary& r = report_.collision_summary;
       r.enabled = true;

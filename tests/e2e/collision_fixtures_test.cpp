@@ -41,6 +41,17 @@ TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
   const test::SegmentCheck segments = test::check_segments(o, r.gcode);
   EXPECT_EQ(segments.missing, 0u);
 
+  // The plan, and which checks found it, do not depend on how many threads check.
+  for (const unsigned threads : {1u, 3u}) {
+    PipelineOptions t = o;
+    t.threads = threads;
+    const PipelineResult other = run_pipeline(t);
+    EXPECT_EQ(other.gcode, r.gcode) << threads << " threads";
+    const auto oc = nlohmann::json::parse(other.report_json)["collision"];
+    for (const char* key : {"pose_checks", "edge_checks", "rays_cast", "poses_passed_to_fcl"})
+      EXPECT_EQ(oc[key], c[key]) << key << ", " << threads << " threads";
+  }
+
   // The same plan without collision checking collides: the re-check can tell.
   o.collision = false;
   const PipelineResult off = run_pipeline(o);

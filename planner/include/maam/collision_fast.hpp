@@ -3,7 +3,7 @@
 // and FCL decides the rest exactly on the window of obstacles the distance query found.
 // Material not yet printed is left out: each layer is its own Embree scene, instanced into the
 // top scene once the print reaches it, and a filter drops the later part of the current layer.
-// Not thread-safe: one checker per planning thread (it keeps the current layer and counters).
+// One checker per thread: sibling() gives another on the same scenes with its own counters.
 #pragma once
 
 #include <memory>
@@ -19,6 +19,12 @@ class FastCollisionChecker : public ValidityChecker, public MotionValidator {
   ~FastCollisionChecker() override;
   FastCollisionChecker(const FastCollisionChecker&) = delete;
   FastCollisionChecker& operator=(const FastCollisionChecker&) = delete;
+  FastCollisionChecker(FastCollisionChecker&&) noexcept;
+
+  //! A checker on this one's scenes with counters of its own, for another thread. Calls that run
+  //! at once, on this checker and its siblings, must be for waypoints of one layer (the scenes
+  //! hold the layers printed up to one).
+  FastCollisionChecker sibling() const;
 
   bool is_valid(const CandidatePose& pose) const override;
   double penetration_mm(const CandidatePose& pose,
@@ -30,7 +36,9 @@ class FastCollisionChecker : public ValidityChecker, public MotionValidator {
 
  private:
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  explicit FastCollisionChecker(std::shared_ptr<const Impl> impl);
+  std::shared_ptr<const Impl> impl_;
+  mutable CollisionStats stats_;
 };
 
 }  // namespace maam

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "maam/collision.hpp"
@@ -36,6 +37,10 @@ struct PlannerSettings {
   std::array<double, 2> start_rotary_rad{0.0, 0.0};
   const ValidityChecker* validity = nullptr;  //!< null: collision checking off
   const MotionValidator* motion = nullptr;
+  //! Checkers equal to validity and motion, each safe to call beside them from a thread of its
+  //! own (FastCollisionChecker::sibling): a path's poses and sweeps are then checked in parallel
+  //! batches. The plan does not depend on how many there are.
+  std::vector<std::pair<const ValidityChecker*, const MotionValidator*>> parallel_checkers;
   //! Orientation variants for a waypoint whose own orientation collides (ALGORITHM.md step 3).
   struct Variants {
     int count = 8;                          //!< k samples per round
