@@ -97,6 +97,11 @@ class MachineModel {
   std::array<bool, 2> continuous_{};
 };
 
+//! Poses or sweeps checked per batch of the lazy search: enough to keep the cores busy between
+//! hand-overs, few enough that little is checked past a failure. Fixed, so which checks run does
+//! not depend on the thread count.
+constexpr std::size_t kCheckBatch = 128;
+
 class Planner {
  public:
   Planner(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings)
@@ -207,7 +212,7 @@ class Planner {
       first = i;
       std::vector<int> picks;
       if (settings_.validity) {
-        LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_);
+        LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
         if (found.no_free_node) {
           // Every pose of this waypoint collides: its column becomes the free variants (or the
           // least-penetrating pose, or nothing when skipped), and the stretch is searched again.
