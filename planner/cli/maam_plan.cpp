@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
     if (!report.empty() && report == output)
       throw maam::InputError("--report", "names the same file as --output; give the report its own file");
     const maam::PipelineResult result = maam::run_pipeline(options);
+    for (const std::string& w : result.warnings) std::fprintf(stderr, "maam-plan: warning: %s\n", w.c_str());
     write_file(output, result.gcode, "G-code");
     if (!report.empty()) write_file(report, result.report_json, "report");
     std::fprintf(stderr, "maam-plan: %zu waypoints read, %zu printed, %zu breaks, %.3f%% of %zu extruding segments outside the tip-speed band\n",

@@ -1,10 +1,12 @@
 #include "maam/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -26,6 +28,37 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using json = nlohmann::ordered_json;
+
+//! Above this share of waypoints below the platform the input is refused instead.
+constexpr double kBelowPlatformLimit = 0.1;
+
+//! Waypoints below the platform top cannot be printed (the nozzle would be inside the platform):
+//! they are listed as not printed and their toolpaths split around them. Returns the lowest z.
+std::optional<double> drop_below_platform(PrintJob& job, double top_z_mm) {
+  constexpr double kTolerance_mm = 1e-3;
+  std::optional<double> lowest;
+  for (Layer& layer : job.layers) {
+    std::vector<Toolpath> kept;
+    for (Toolpath& path : layer.toolpaths) {
+      Toolpath piece;
+      for (Waypoint& w : path.waypoints) {
+        if (w.position_mm.z() >= top_z_mm - kTolerance_mm) {
+          piece.waypoints.push_back(w);
+          continue;
+        }
+        lowest = std::min(lowest.value_or(w.position_mm.z()), w.position_mm.z());
+        job.skipped.push_back({layer.source.string(), w.source_line, w.id,
+                               fmt::format("below the platform top (z {:.3f} mm < {:.3f} mm): the nozzle would be "
+                                           "inside the platform",
+                                           w.position_mm.z(), top_z_mm)});
+        if (!piece.waypoints.empty()) kept.push_back(std::move(piece)), piece = {};
+      }
+      if (!piece.waypoints.empty()) kept.push_back(std::move(piece));
+    }
+    layer.toolpaths = std::move(kept);
+  }
+  return lowest;
+}
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -114,6 +147,22 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   reader.up_axis = options.up_axis;
   reader.default_width_mm = profile.default_width_mm;
   PrintJob job = read_waypoint_folder(options.input, reader);
+  std::vector<std::string> warnings;
+  const std::size_t kept_on_reading = job.waypoint_count(), skipped_on_reading = job.skipped.size();
+  if (const auto lowest = drop_below_platform(job, profile.platform_top_part_z_mm())) {
+    const std::size_t below = job.skipped.size() - skipped_on_reading;
+    const std::string lowest_z = fmt::format("lowest z {:.3f} mm in the part frame", *lowest);
+    const std::string hint = options.up_axis == UpAxis::z ? "if the model's up axis is y, plan with --up-axis y" : "";
+    // Many below: the model is on its side or off the platform, and planning it would only list
+    // collisions. A few: they are left out and listed.
+    if (double(below) > kBelowPlatformLimit * double(kept_on_reading))
+      throw InputError(options.input.string(),
+                       fmt::format("{} of {} waypoints ({:.0f}%) lie below the platform top ({}): {}", below,
+                                   kept_on_reading, 100.0 * double(below) / double(kept_on_reading), lowest_z,
+                                   hint.empty() ? "move the model onto the platform" : hint + ", or move the model onto the platform"));
+    const std::string where = fmt::format("{} waypoints lie below the platform top ({})", below, lowest_z);
+    warnings.push_back(where + " and are not printed" + (hint.empty() ? "" : "; " + hint));
+  }
   const double read_s = seconds_since(t);
 
   t = Clock::now();
@@ -185,6 +234,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
 
   PipelineResult result;
   result.waypoints_read = job.waypoints_read;
+  result.warnings = warnings;
   const PlanSummary& summary = main_out.plan.summary;
 
   // Accounting: every waypoint read is printed or listed with its reason.
@@ -249,6 +299,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
                          {"not_printed", job.skipped.size() + summary.not_printed.size()},
                          {"duplicates_merged", job.duplicates_merged},
                          {"not_printed_list", not_printed}};
+  report["warnings"] = warnings;
   report["toolpaths"] = summary.toolpaths;
   report["thickness"] = {{"source", thickness_stats.source},
                          {"rays", thickness_stats.rays},

@@ -3,6 +3,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <fmt/format.h>
 #include <sstream>
 
 #include "e2e_support.hpp"
@@ -47,6 +48,64 @@ TEST_F(DomePipeline, EveryWaypointPrintedAndEverySegmentWritten) {
   const test::SegmentCheck check = test::check_segments(options(), r.gcode);
   EXPECT_EQ(check.missing, 0u) << "first missing segment ends at waypoint id " << check.first_missing_id;
   EXPECT_EQ(check.expected, check.found);
+}
+
+TEST_F(DomePipeline, AFewWaypointsBelowThePlatformAreListedNotPlanned) {
+  // Three waypoints of the first layer pushed under the platform top.
+  const std::filesystem::path folder = test::scratch_dir("dome_below");
+  std::filesystem::copy(*folder_, folder, std::filesystem::copy_options::recursive);
+  const std::filesystem::path first = folder / "waypoint" / "0.txt";
+  std::ifstream in(first);
+  std::stringstream text;
+  std::string line;
+  for (int k = 1; std::getline(in, line); ++k) {
+    if (k >= 10 && k < 13) {
+      std::istringstream fields(line);
+      double x, y, z, nx, ny, nz;
+      fields >> x >> y >> z >> nx >> ny >> nz;
+      line = fmt::format("{} {} {} {} {} {}", x, y, -2.0, nx, ny, nz);
+    }
+    text << line << "\n";
+  }
+  in.close();
+  std::ofstream(first) << text.str();
+  PipelineOptions o = options();
+  o.input = folder / "waypoint";
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  std::vector<int> lines;
+  for (const auto& entry : report["waypoints"]["not_printed_list"]) {
+    EXPECT_NE(entry["reason"].get<std::string>().find("below the platform top (z -2.000 mm"), std::string::npos);
+    EXPECT_EQ(std::filesystem::path(entry["file"].get<std::string>()).filename(), "0.txt");
+    lines.push_back(entry["line"]);
+  }
+  EXPECT_EQ(lines, (std::vector<int>{10, 11, 12}));
+  EXPECT_EQ(report["waypoints"]["printed"].get<std::size_t>() + 3, report["waypoints"]["read"].get<std::size_t>());
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("3 waypoints lie below the platform top (lowest z -2.000 mm"), std::string::npos)
+      << r.warnings[0];
+  EXPECT_EQ(report["warnings"][0], r.warnings[0]);
+  // Read the right way up and untouched, nothing is below it.
+  EXPECT_TRUE(run_pipeline(options()).warnings.empty());
+  std::filesystem::remove_all(folder);
+}
+
+TEST_F(DomePipeline, AModelMostlyBelowThePlatformIsRefused) {
+  // The Z-up dome read as Y-up lies on its side, half of it below the platform top.
+  PipelineOptions o = options();
+  o.up_axis = UpAxis::y;
+  EXPECT_THROW(
+      {
+        try {
+          run_pipeline(o);
+        } catch (const InputError& e) {
+          EXPECT_NE(std::string(e.what()).find("waypoints ("), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("lie below the platform top"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("move the model onto the platform"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      InputError);
 }
 
 TEST_F(DomePipeline, TipSpeedStaysInTheBandAndBreaksAreRare) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "maam/gcode_executor.hpp"
 #include "maam/machine_profile.hpp"
@@ -36,6 +37,7 @@ struct PipelineResult {
   std::optional<ExecutionStats> baseline; //!< the comparison strategy, re-read
   PlanSummary summary;
   std::size_t waypoints_read = 0;
+  std::vector<std::string> warnings;      //!< about the input, also in the report
 };
 
 //! The profile's planner settings with the options' overrides; InputError names a bad option.
