@@ -341,8 +341,8 @@ struct FastCollisionChecker::Impl {
 
   //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
   //! double precision a little inside the obstacle, proves a collision.
-  bool ray_proves_collision(CollisionStats& stats, const HeadShape& shape, const std::vector<Vec3>& ends, const Eigen::Isometry3d& to_part,
-                            std::size_t limit) const {
+  bool ray_proves_collision(CollisionStats& stats, const HeadShape& shape, const std::vector<Vec3>& ends,
+                            const Eigen::Isometry3d& to_part, std::size_t limit) const {
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     const Vec3 origin = to_part * shape.core_mm;
     for (const Vec3& end_head : ends) {

@@ -137,6 +137,7 @@ CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool
   const Vec3 tip = profile_.tools[std::size_t(tool)].offset_mm;  // carriage frame
   const Eigen::Isometry3d to_machine = chain_.head_to_machine(q);
   const Vec3 machine = to_machine * tip;
+  e.tip_machine_mm = machine;
   e.tip_part_mm = chain_.part_to_machine(q.rotary_rad).inverse(Eigen::Isometry) * machine;
   const auto& axes = profile_.rotary;
   for (std::size_t j = 0; j < 2; ++j) {
@@ -165,18 +166,24 @@ double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const
   // chain, axis by axis from the tip out: a rotation at rate w about a line at distance r adds
   // w^2 r + 2 w v to a point moving at speed v, and w r to its speed; the linear move adds only
   // speed. r is the larger end's distance plus half the speed the point has in that axis' frame.
+  // Parts fixed in the machine frame see the head move by the head-side axes and the linear move
+  // alone (far more than the part does when the table turns): the bound covers that motion too.
   const double dl = (b.q.linear_mm - a.q.linear_mm).norm();
   double speed = 0.0, accel = 0.0, turns = 0.0;
+  double head_accel = 0.0, head_turns = 0.0;  // the head-side axes alone
   bool linear_added = false;
   for (const std::size_t j : inner_first_) {
-    if (linear_inside_[j] && !linear_added) speed += dl, linear_added = true;
+    if (linear_inside_[j] && !linear_added) head_accel = accel, head_turns = turns, speed += dl, linear_added = true;
     const double w = std::abs(b.q.rotary_rad[j] - a.q.rotary_rad[j]);
     const double lever = std::max(a.axis_distance_mm[j], b.axis_distance_mm[j]) + 0.5 * speed;
     accel += w * w * lever + 2.0 * w * speed;
     speed += w * lever;
     turns += w;
   }
-  return (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel + turns * reach_mm_;
+  if (!linear_added) head_accel = accel, head_turns = turns;
+  const double part = (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel + turns * reach_mm_;
+  if (frame_.empty()) return part;
+  return std::max(part, (b.tip_machine_mm - a.tip_machine_mm).norm() + 0.5 * head_accel + head_turns * reach_mm_);
 }
 
 double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {

@@ -212,7 +212,8 @@ class Planner {
       first = i;
       std::vector<int> picks;
       if (settings_.validity) {
-        LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
+        LazyPathResult found =
+            lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
         if (found.no_free_node) {
           // Every pose of this waypoint collides: its column becomes the free variants (or the
           // least-penetrating pose, or nothing when skipped), and the stretch is searched again.

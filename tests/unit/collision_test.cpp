@@ -95,13 +95,14 @@ std::size_t case_count(std::size_t fallback) {
 
 //! Twice the farthest a swept-head vertex gets from its place at the middle pose along the move
 //! from a to b (unwrapped), from dense sampling: what motion_bound_mm must not be below.
-double sampled_reach(const CollisionModel& m, const AxisConfig& a, const AxisConfig& b, int tool) {
+double sampled_reach(const CollisionModel& m, const AxisConfig& a, const AxisConfig& b, int tool,
+                     bool machine_frame = false) {
   const int n = 200;
   auto at = [&](double t) {
     AxisConfig q;
     q.linear_mm = a.linear_mm + t * (b.linear_mm - a.linear_mm);
     for (std::size_t j = 0; j < 2; ++j) q.rotary_rad[j] = a.rotary_rad[j] + t * (b.rotary_rad[j] - a.rotary_rad[j]);
-    return m.head_to_part(q, tool);
+    return machine_frame ? m.head_to_machine(q, tool) : m.head_to_part(q, tool);
   };
   const Eigen::Isometry3d mid = at(0.5);
   double farthest = 0.0;
@@ -124,6 +125,9 @@ TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
     MachineProfile& profile = machines[mi];
     profile.tip_clearance_mm = 1.0;
     const CollisionModel model(profile, make_head_mesh({}), make_platform_mesh({}), sample.job);
+    // With a part fixed in the machine frame the bound covers the head's motion there too.
+    const CollisionModel framed(profile, CollisionMeshes{make_head_mesh({}), make_platform_mesh({}), {}, {make_platform_mesh({})}},
+                                sample.job);
     double tightest = 0.0;
     for (int i = 0; i < 40; ++i) {
       AxisConfig a, b;
@@ -138,6 +142,10 @@ TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
       const double reach = sampled_reach(model, a, bb, tool);
       EXPECT_LE(reach, whole * (1.0 + 1e-6)) << "machine " << mi << " move " << i;
       tightest = std::max(tightest, reach / whole);
+      const double framed_bound = framed.motion_bound_mm(a, b, tool);
+      EXPECT_LE(sampled_reach(framed, a, bb, tool), framed_bound * (1.0 + 1e-6)) << "machine " << mi << " move " << i;
+      EXPECT_LE(sampled_reach(framed, a, bb, tool, true), framed_bound * (1.0 + 1e-6))
+          << "machine " << mi << " move " << i << ", machine frame";
       // A part of the move, bounded from its own ends.
       const double t0 = 0.8 * u(rng), t1 = t0 + 0.2 * u(rng) + 1e-3;
       AxisConfig p0, p1;

@@ -85,9 +85,10 @@ class CollisionModel {
   Eigen::Isometry3d head_to_part(const AxisConfig& q, int tool) const;
   //! The same frame in the machine frame, where the fixed parts are.
   Eigen::Isometry3d head_to_machine(const AxisConfig& q, int tool) const;
-  //! Bound D on how far the (swept) head moves relative to the part along the straight machine
-  //! move from `from` to `to` (continuous axes take the shorter way) [mm]: at every pose of the
-  //! move each head point is within D / 2 of its place at the middle pose.
+  //! Bound D on how far the (swept) head moves relative to the part, and relative to the machine
+  //! frame when parts are fixed there, along the straight machine move from `from` to `to`
+  //! (continuous axes take the shorter way) [mm]: at every pose of the move each head point is
+  //! within D / 2 of its place at the middle pose.
   double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
 
   //! The sweep of that move, cut by bisection. The poses of an interval with motion bound D lie
@@ -95,10 +96,10 @@ class CollisionModel {
   //! is a leaf: `leaf_free(mid, level)` decides the head inflated by the finest level covering
   //! D / 2 at the middle pose. A colliding leaf above the finest level is halved again, so a move
   //! counts as colliding only where it passes within the finest inflation of material, or when it
-  //! needs more than max_substeps leaves. Intervals are visited level by level, so coarse probes
-  //! come before fine leaves. `interval_test(mid, D)` may settle a longer interval whole: free
-  //! when the coarsest inflated head at every pose inside (within D / 2 of its place at `mid`) is
-  //! free; colliding when the head at some pose of the move collides.
+  //! needs more than max_substeps leaves (or four times as many intervals). Intervals are visited
+  //! level by level, so coarse probes come before fine leaves. `interval_test(mid, D)` may settle a
+  //! longer interval whole: free when the head at every pose inside (within D / 2 of its place at
+  //! `mid`) is free; colliding when the head at some pose of the move collides.
   enum class Interval { unknown, free, colliding };
   using IntervalTest = std::function<Interval(const AxisConfig& mid, double bound_mm)>;
   using LeafTest = std::function<bool(const AxisConfig& q, std::size_t level)>;
@@ -127,11 +128,12 @@ class CollisionModel {
   std::array<std::size_t, 2> inner_first_{0, 1};
   std::array<bool, 2> linear_inside_{true, true};
 
-  //! A pose with its tip in the part frame and, per rotary axis, the tip's distance from that
-  //! axis, measured in the frame that axis turns about.
+  //! A pose with its tip in the part and machine frames and, per rotary axis, the tip's distance
+  //! from that axis, measured in the frame that axis turns about.
   struct SweepEnd {
     AxisConfig q;
     Vec3 tip_part_mm = Vec3::Zero();
+    Vec3 tip_machine_mm = Vec3::Zero();
     std::array<double, 2> axis_distance_mm{0.0, 0.0};
   };
   SweepEnd sweep_end(const AxisConfig& q, int tool) const;
