@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -120,15 +121,48 @@ struct FastCollisionChecker::Impl {
     if (!device) throw std::runtime_error("Embree: cannot create a device");
     top = rtcNewScene(device);
     top_points = rtcNewScene(device);
+    // The platform is geometry 0 of the top scenes; layer l is instance l + 1.
+    if (!model.platform().empty()) {
+      attach_platform(top, 0);
+      attach_platform(top_points, 0);
+    }
+    add_layers();
+
+    if (!model.frame_parts().empty()) {
+      frame_mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      frame_mesh->beginModel(int(model.frame_parts().size()), int(3 * model.frame_parts().size()));
+      frame_lo = frame_hi = model.frame_parts().front()[0];
+      for (const auto& t : model.frame_parts()) {
+        frame_mesh->addTriangle(t[0], t[1], t[2]);
+        for (const Vec3& p : t) frame_lo = frame_lo.cwiseMin(p), frame_hi = frame_hi.cwiseMax(p);
+      }
+      frame_mesh->endModel();
+    }
+    // Shape 0 is the head, shape 1 + k the head at the model's inflation level k.
+    shapes.push_back(&model.head());
+    for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) shapes.push_back(&model.inflated_head(k));
+    for (const HeadShape* shape : shapes) {
+      convexes.push_back(to_fcl(shape->hull));
+      auto& ends = rays.emplace_back();
+      const auto& v = shape->hull.vertices;
+      const std::size_t n = std::min<std::size_t>(kRays, v.size());
+      for (std::size_t k = 0; k < n; ++k) ends.push_back(v[k * v.size() / n]);
+    }
+    for (std::size_t k = 0; k < rays[0].size(); k += rays[0].size() / kProbeRays + 1)
+      probe_rays.push_back(rays[0][k]);
+  }
+
+  //! Scenes for the model's layers that have none yet (all, on construction). Runs beside no query.
+  void add_layers() {
     const auto& beads = model.beads();
-    const std::size_t layers = model.layer_count();
+    const std::size_t built = instances.size(), layers = model.layer_count();
     layer_offset.assign(layers + 1, beads.size());
     for (std::size_t i = beads.size(); i-- > 0;) layer_offset[beads[i].layer] = i;
     for (std::size_t l = layers; l-- > 0;) layer_offset[l] = std::min(layer_offset[l], layer_offset[l + 1]);
-    instances.assign(layers, nullptr);
-    point_instances.assign(layers, nullptr);
+    instances.resize(layers, nullptr);
+    point_instances.resize(layers, nullptr);
     spans.resize(layers);
-    for (std::size_t l = 0; l < layers; ++l) {
+    for (std::size_t l = built; l < layers; ++l) {
       const std::size_t first = layer_offset[l], count = layer_offset[l + 1] - first;
       if (count == 0) continue;
       RTCScene scene = rtcNewScene(device);
@@ -157,7 +191,7 @@ struct FastCollisionChecker::Impl {
       const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
       rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
       rtcCommitGeometry(inst);
-      rtcAttachGeometryByID(top, inst, unsigned(l));
+      rtcAttachGeometryByID(top, inst, unsigned(l + 1));
       rtcDisableGeometry(inst);
       instances[l] = inst;
 
@@ -178,40 +212,13 @@ struct FastCollisionChecker::Impl {
       rtcSetGeometryInstancedScene(pinst, pscene);
       rtcSetGeometryTransform(pinst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
       rtcCommitGeometry(pinst);
-      rtcAttachGeometryByID(top_points, pinst, unsigned(l));
+      rtcAttachGeometryByID(top_points, pinst, unsigned(l + 1));
       rtcDisableGeometry(pinst);
       point_instances[l] = pinst;
-    }
-    if (!model.platform().empty()) {
-      attach_platform(top, unsigned(layers));
-      attach_platform(top_points, unsigned(layers));
     }
     rtcCommitScene(top);
     rtcCommitScene(top_points);
     check("building the obstacle scenes");
-
-    if (!model.frame_parts().empty()) {
-      frame_mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      frame_mesh->beginModel(int(model.frame_parts().size()), int(3 * model.frame_parts().size()));
-      frame_lo = frame_hi = model.frame_parts().front()[0];
-      for (const auto& t : model.frame_parts()) {
-        frame_mesh->addTriangle(t[0], t[1], t[2]);
-        for (const Vec3& p : t) frame_lo = frame_lo.cwiseMin(p), frame_hi = frame_hi.cwiseMax(p);
-      }
-      frame_mesh->endModel();
-    }
-    // Shape 0 is the head, shape 1 + k the head at the model's inflation level k.
-    shapes.push_back(&model.head());
-    for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) shapes.push_back(&model.inflated_head(k));
-    for (const HeadShape* shape : shapes) {
-      convexes.push_back(to_fcl(shape->hull));
-      auto& ends = rays.emplace_back();
-      const auto& v = shape->hull.vertices;
-      const std::size_t n = std::min<std::size_t>(kRays, v.size());
-      for (std::size_t k = 0; k < n; ++k) ends.push_back(v[k * v.size() / n]);
-    }
-    for (std::size_t k = 0; k < rays[0].size(); k += rays[0].size() / kProbeRays + 1)
-      probe_rays.push_back(rays[0][k]);
   }
 
   void attach_platform(RTCScene scene, unsigned id) {
@@ -276,7 +283,7 @@ struct FastCollisionChecker::Impl {
     const auto* ctx = reinterpret_cast<const RayContext*>(args->context);
     for (unsigned i = 0; i < args->N; ++i) {
       if (args->valid[i] != -1) continue;
-      const unsigned layer = RTCHitN_instID(args->hit, args->N, i, 0);
+      const unsigned layer = RTCHitN_instID(args->hit, args->N, i, 0) - 1;
       const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
       if (ctx->self->bead(layer, prim / 2).order > ctx->limit) args->valid[i] = 0;
     }
@@ -285,7 +292,7 @@ struct FastCollisionChecker::Impl {
   static bool visit(RTCPointQueryFunctionArguments* args) {
     auto* q = static_cast<Query*>(args->userPtr);
     const RTCPointQueryContext* ctx = args->context;
-    const unsigned layer = ctx->instStackSize > 0 ? ctx->instID[ctx->instStackSize - 1] : kInvalid;
+    const unsigned layer = ctx->instStackSize > 0 ? ctx->instID[ctx->instStackSize - 1] - 1 : kInvalid;
     double d;
     const Bead* b = nullptr;
     const std::array<Vec3, 3>* t = nullptr;
@@ -369,7 +376,7 @@ struct FastCollisionChecker::Impl {
       Vec3 inside;
       if (rh.hit.instID[0] != kInvalid) {
         // The hit, moved onto the rectangle in double precision, lies inside the bead.
-        const Bead& b = bead(rh.hit.instID[0], rh.hit.primID / 2);
+        const Bead& b = bead(rh.hit.instID[0] - 1, rh.hit.primID / 2);
         inside = closest_point_on_core(b, x);
         if ((inside - x).norm() > 1e-2 || !(b.rounding_mm > 0.0)) continue;
       } else {
@@ -481,7 +488,7 @@ struct FastCollisionChecker::Impl {
   std::vector<RTCScene> layer_scenes;
   std::vector<RTCGeometry> instances;     //!< per layer, null when it has no bead
   std::vector<RTCGeometry> point_instances;
-  std::vector<BeadSpan> spans;
+  std::deque<BeadSpan> spans;             //!< a deque: the geometries keep pointers to their span
   std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
   std::vector<const HeadShape*> shapes;
   std::vector<std::shared_ptr<fcl::Convexd>> convexes;  //!< per shape
@@ -493,8 +500,10 @@ struct FastCollisionChecker::Impl {
   mutable std::mutex activation;
 };
 
-FastCollisionChecker::FastCollisionChecker(const CollisionModel& model) : impl_(std::make_shared<const Impl>(model)) {}
-FastCollisionChecker::FastCollisionChecker(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+FastCollisionChecker::FastCollisionChecker(const CollisionModel& model) : impl_(std::make_shared<Impl>(model)) {}
+FastCollisionChecker::FastCollisionChecker(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+void FastCollisionChecker::add_layers() { impl_->add_layers(); }
 FastCollisionChecker::FastCollisionChecker(FastCollisionChecker&&) noexcept = default;
 
 FastCollisionChecker FastCollisionChecker::sibling() const { return FastCollisionChecker(impl_); }

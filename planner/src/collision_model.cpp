@@ -45,23 +45,7 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
     if (profile.rotary[a].side == AxisSide::table) inner_first_[placed++] = a;
   for (std::size_t a = 0; a < 2; ++a) linear_inside_[a] = profile.rotary[a].side == AxisSide::table;
 
-  for (std::size_t l = 0; l < job.layers.size(); ++l) {
-    const Layer& layer = job.layers[l];
-    std::size_t first = layer_first_id_.empty() ? 0 : layer_first_id_.back();
-    bool found = false;
-    for (const Toolpath& path : layer.toolpaths) {
-      for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
-        const Waypoint& w = path.waypoints[i];
-        if (!found) first = w.id, found = true;
-        if (i == 0) continue;
-        Bead bead = make_bead(path.waypoints[i - 1], w);
-        bead.order = w.id;
-        bead.layer = std::uint32_t(l);
-        beads_.push_back(bead);
-      }
-    }
-    layer_first_id_.push_back(first);
-  }
+  for (const Layer& layer : job.layers) add_layer(layer);
   std::stable_sort(beads_.begin(), beads_.end(), [](const Bead& a, const Bead& b) { return a.order < b.order; });
 
   add_table_mesh(platform_mesh);
@@ -77,6 +61,33 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const CollisionMes
       for (std::size_t k = 0; k < 3; ++k) tri[k] = part.vertices[t[k]].cast<double>();
       frame_.push_back(tri);
     }
+}
+
+void CollisionModel::add_layer(const Layer& layer) {
+  const std::uint32_t l = std::uint32_t(layer_first_id_.size());
+  std::size_t first = layer_first_id_.empty() ? 0 : layer_first_id_.back();
+  bool found = false;
+  for (const Toolpath& path : layer.toolpaths) {
+    for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
+      const Waypoint& w = path.waypoints[i];
+      if (!found) first = w.id, found = true;
+      if (i == 0) continue;
+      Bead bead = make_bead(path.waypoints[i - 1], w);
+      bead.order = w.id;
+      bead.layer = l;
+      beads_.push_back(bead);
+    }
+  }
+  layer_first_id_.push_back(first);
+}
+
+void CollisionModel::append_layer(const Layer& layer) {
+  const std::size_t before = beads_.size();
+  const std::size_t last_order = beads_.empty() ? 0 : beads_.back().order;
+  add_layer(layer);
+  for (std::size_t k = before; k < beads_.size(); ++k)
+    if (beads_[k].order < last_order || (k > before && beads_[k].order < beads_[k - 1].order))
+      throw std::invalid_argument("collision: an appended layer's waypoint ids must run on in print order");
 }
 
 void CollisionModel::add_table_mesh(const TriangleMesh& mesh) {

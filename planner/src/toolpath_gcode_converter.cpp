@@ -269,21 +269,23 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
     unit_settings.start_rotary_rad = words_.current().axes.rotary_rad;
     using Clock = std::chrono::steady_clock;
     auto t = Clock::now();
-    std::optional<CollisionModel> model;
-    std::optional<FastCollisionChecker> checker;
     std::vector<FastCollisionChecker> siblings;  // one per further core: the plan does not depend on them
     if (collision_) {
       // Obstacles: the platform and every bead printed so far, this unit's included (the checker
-      // leaves out what is printed after the pose it tests).
+      // leaves out what is printed after the pose it tests). The model grows by one layer per
+      // unit; the checker builds the new layer's scenes only.
       Layer printed;
       for (const Layer& run_layer : job.layers) printed.toolpaths.push_back(run_layer.toolpaths.front());
-      printed_.layers.push_back(std::move(printed));
-      model.emplace(profile_, *collision_, printed_);
-      checker.emplace(*model);
-      unit_settings.validity = &*checker;
-      unit_settings.motion = &*checker;
+      if (!collision_model_) {
+        collision_model_.emplace(profile_, *collision_, PrintJob{});
+        collision_checker_.emplace(*collision_model_);
+      }
+      collision_model_->append_layer(printed);
+      collision_checker_->add_layers();
+      unit_settings.validity = &*collision_checker_;
+      unit_settings.motion = &*collision_checker_;
       for (unsigned k = 1; k < std::max(1u, std::thread::hardware_concurrency()); ++k)
-        siblings.push_back(checker->sibling());
+        siblings.push_back(collision_checker_->sibling());
       for (const FastCollisionChecker& s : siblings) unit_settings.parallel_checkers.push_back({&s, &s});
     }
     report_.collision_setup_s += std::chrono::duration<double>(Clock::now() - t).count();
@@ -299,9 +301,10 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
     report_.singular_waypoints += plan_result.summary.singular_waypoints;
     for (const SkippedWaypoint& s : plan_result.summary.not_printed)
       if (local(s.id) != kNone) unreachable[local(s.id)] = s.reason;
-    if (checker) {
-      report_.collision_stats += checker->stats();
-      for (const FastCollisionChecker& s : siblings) report_.collision_stats += s.stats();
+    if (collision_checker_) {
+      for (const FastCollisionChecker& s : siblings) sibling_stats_ += s.stats();
+      report_.collision_stats = collision_checker_->stats();
+      report_.collision_stats += sibling_stats_;
       const CollisionSummary& c = plan_result.summary.collision;
       CollisionSummary& r = report_.collision_summary;
       r.enabled = true;
@@ -315,11 +318,11 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
       r.colliding_edges_printed += c.colliding_edges_printed;
       for (const CollisionRecord& u : c.unavoidable)
         r.unavoidable.push_back({std::size_t(std::max(0L, unit_layer)), line_of(u.waypoint_id), u.penetration_mm, u.skipped});
-      report_.beads = model->beads().size();
-      report_.platform_triangles = model->platform().size();
-      report_.head_hull_vertices = model->head().hull.vertices.size();
-      report_.head_bounding_radius_mm = model->head().bounding_radius_mm;
-      report_.sweep_inflation_mm = model->settings().sweep_inflation_mm;
+      report_.beads = collision_model_->beads().size();
+      report_.platform_triangles = collision_model_->platform().size();
+      report_.head_hull_vertices = collision_model_->head().hull.vertices.size();
+      report_.head_bounding_radius_mm = collision_model_->head().bounding_radius_mm;
+      report_.sweep_inflation_mm = collision_model_->settings().sweep_inflation_mm;
     }
     for (const TrajectoryPath& p : plan_result.trajectory.paths)
       for (const TrajectoryPoint& pt : p.points)

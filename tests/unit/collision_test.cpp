@@ -196,6 +196,39 @@ TEST(CollisionSweep, BisectionLeavesCoverTheMoveAtTheInflationsSpacing) {
   }
 }
 
+TEST(CollisionCheckers, AModelGrownLayerByLayerAnswersAsTheWholeOne) {
+  // The G-code input grows its model and the checker's scenes one unit at a time.
+  const Scene s;
+  CollisionModel grown(s.profile, make_head_mesh({}), make_platform_mesh({}), PrintJob{});
+  FastCollisionChecker grown_fast(grown);
+  const FastCollisionChecker whole_fast(*s.collision);
+  std::mt19937_64 rng(99);
+  std::size_t asked = 0, colliding = 0;
+  for (const Layer& layer : s.model.job.layers) {
+    grown.append_layer(layer);
+    grown_fast.add_layers();
+    const FastCollisionChecker sibling = grown_fast.sibling();  // sees the new layer too
+    std::vector<const Waypoint*> wps;
+    for (const Toolpath& path : layer.toolpaths)
+      for (const Waypoint& w : path.waypoints) wps.push_back(&w);
+    for (int i = 0; i < 40; ++i) {
+      const std::size_t k = std::size_t(rng() % (wps.size() - 1));
+      const CandidatePose pose{wps[k], random_pose(s, *wps[k], rng, 75), 0};
+      const CandidatePose to{wps[k + 1], random_pose(s, *wps[k + 1], rng, 75), 0};
+      const bool free = whole_fast.is_valid(pose);
+      EXPECT_EQ(grown_fast.is_valid(pose), free) << "waypoint " << wps[k]->id;
+      EXPECT_EQ(sibling.is_valid(pose), free) << "waypoint " << wps[k]->id;
+      EXPECT_EQ(grown_fast.check_motion(pose, to), whole_fast.check_motion(pose, to)) << "waypoint " << wps[k]->id;
+      ++asked, colliding += free ? 0 : 1;
+    }
+  }
+  EXPECT_EQ(grown.beads().size(), s.collision->beads().size());
+  EXPECT_GT(colliding, asked / 10);
+  EXPECT_LT(colliding, asked - asked / 10);
+  // A layer whose ids do not run on from the model's is refused.
+  EXPECT_THROW(grown.append_layer(s.model.job.layers.front()), std::invalid_argument);
+}
+
 TEST(CollisionCheckers, FastAgreesWithBruteForceOnRandomPosesAndEdges) {
   const Scene s;
   const ExactCollisionChecker exact(*s.collision);

@@ -25,6 +25,9 @@ class FastCollisionChecker : public ValidityChecker, public MotionValidator {
   //! at once, on this checker and its siblings, must be for waypoints of one layer (the scenes
   //! hold the layers printed up to one).
   FastCollisionChecker sibling() const;
+  //! Takes the layers the model gained since (CollisionModel::append_layer), for this checker and
+  //! its siblings; runs beside no query.
+  void add_layers();
 
   bool is_valid(const CandidatePose& pose) const override;
   double penetration_mm(const CandidatePose& pose,
@@ -36,8 +39,8 @@ class FastCollisionChecker : public ValidityChecker, public MotionValidator {
 
  private:
   struct Impl;
-  explicit FastCollisionChecker(std::shared_ptr<const Impl> impl);
-  std::shared_ptr<const Impl> impl_;
+  explicit FastCollisionChecker(std::shared_ptr<Impl> impl);
+  std::shared_ptr<Impl> impl_;
   mutable CollisionStats stats_;
 };
 

@@ -63,6 +63,11 @@ class CollisionModel {
   CollisionModel(const MachineProfile& profile, const CollisionMeshes& meshes, const PrintJob& job,
                  const CollisionSettings& settings = {});
 
+  //! Adds a layer printed after all the model has (the G-code input grows its model unit by unit);
+  //! its waypoint ids must run on from theirs. A FastCollisionChecker on the model then takes it
+  //! with add_layers().
+  void append_layer(const Layer& layer);
+
   const HeadShape& head() const { return head_; }
   const HeadShape& swept_head() const { return swept_; }
   //! Inflation levels of the adaptive sweep: sweep_inflation_mm halved down to the minimum.
@@ -139,6 +144,7 @@ class CollisionModel {
   SweepEnd sweep_end(const AxisConfig& q, int tool) const;
   double bound_between(const SweepEnd& a, const SweepEnd& b) const;
   void add_table_mesh(const TriangleMesh& mesh);
+  void add_layer(const Layer& layer);
 };
 
 

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "maam/collision_fast.hpp"
 #include "maam/collision_model.hpp"
 #include "maam/gcode_move_writer.hpp"
 #include "maam/machine_profile.hpp"
@@ -98,7 +99,11 @@ class ToolpathGcodeConverter {
   GcodeMoveWriter words_;                 //!< compact; holds the machine pose as written and the modal F
   ToolpathGcodeReader reader_;
   std::optional<CollisionMeshes> collision_;
-  PrintJob printed_;                      //!< with collision: every extruding waypoint so far, one layer per unit
+  //! With collision: every extruding waypoint so far as beads, one layer per unit, and the checker
+  //! on them (its counters, and those of the per-unit siblings, make the report's).
+  std::optional<CollisionModel> collision_model_;
+  std::optional<FastCollisionChecker> collision_checker_;
+  CollisionStats sibling_stats_;
   std::size_t next_id_ = 0;               //!< waypoint ids run on over units, in line order
   std::vector<UnitLine> unit_;
   bool preamble_done_ = false;
