@@ -131,13 +131,11 @@ AxisConfig CollisionModel::unwrap_to(const AxisConfig& from, const AxisConfig& t
 
 namespace {
 
-//! `x` turned by `angle` about the axis' zero-pose line (Rodrigues, right-handed).
-Vec3 turned(const RotaryAxis& axis, double angle, const Vec3& x) {
-  if (angle == 0.0) return x;
-  const Vec3& k = axis.direction;
-  const Vec3 v = x - axis.pivot_mm;
-  const double s = std::sin(angle), c = std::cos(angle);
-  return axis.pivot_mm + c * v + s * k.cross(v) + (1.0 - c) * k.dot(v) * k;
+AxisConfig midpoint(const AxisConfig& a, const AxisConfig& b) {
+  AxisConfig mid;
+  mid.linear_mm = 0.5 * (a.linear_mm + b.linear_mm);
+  for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (a.rotary_rad[j] + b.rotary_rad[j]);
+  return mid;
 }
 
 }  // namespace
@@ -157,10 +155,10 @@ CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool
     Vec3 y;
     if (axes[j].side == AxisSide::head) {
       y = tip;
-      if (j == 0 && axes[1].side == AxisSide::head) y = turned(axes[1], q.rotary_rad[1], y);
+      if (j == 0 && axes[1].side == AxisSide::head) y = rotation_about(axes[1], q.rotary_rad[1]) * y;
     } else {
       y = machine;  // the table axis nearest the base turns the machine frame itself
-      if (j == 1 && axes[0].side == AxisSide::table) y = turned(axes[0], -q.rotary_rad[0], y);
+      if (j == 1 && axes[0].side == AxisSide::table) y = rotation_about(axes[0], -q.rotary_rad[0]) * y;
     }
     const Vec3 r = y - axes[j].pivot_mm;
     e.axis_distance_mm[j] = (r - r.dot(axes[j].direction) * axes[j].direction).norm();
@@ -216,9 +214,7 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
   // are looked at closer, depth first, so a real collision is confirmed in a few checks.
   auto leaf = [&](auto&& self, const SweepEnd& p, const SweepEnd& q, double d) -> bool {
     const std::size_t k = *level_for(0.5 * d);
-    AxisConfig mid;
-    mid.linear_mm = 0.5 * (p.q.linear_mm + q.q.linear_mm);
-    for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (p.q.rotary_rad[j] + q.q.rotary_rad[j]);
+    const AxisConfig mid = midpoint(p.q, q.q);
     if (++leaves > budget) return false;
     if (leaf_free(mid, k)) return true;
     if (k + 1 == levels_.size()) return false;  // within the finest inflation of material
@@ -232,9 +228,7 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
     for (const Part& p : level) {
       if (++intervals > budget) return false;
       const double d = bound_between(p.a, p.b);
-      AxisConfig mid;
-      mid.linear_mm = 0.5 * (p.a.q.linear_mm + p.b.q.linear_mm);
-      for (std::size_t j = 0; j < 2; ++j) mid.rotary_rad[j] = 0.5 * (p.a.q.rotary_rad[j] + p.b.q.rotary_rad[j]);
+      const AxisConfig mid = midpoint(p.a.q, p.b.q);
       if (level_for(0.5 * d)) {
         if (!leaf(leaf, p.a, p.b, d)) return false;
         continue;

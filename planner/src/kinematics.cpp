@@ -4,10 +4,8 @@
 #include <stdexcept>
 
 namespace maam {
-namespace {
 
-//! Rigid rotation by `angle_rad` about the line through `pivot` along `direction` (Rodrigues'
-//! formula: one sincos, no 4x4 products on this hot path).
+// Rodrigues' formula: one sincos, no 4x4 products on this hot path.
 Eigen::Isometry3d rotation_about(const RotaryAxis& axis, double angle_rad) {
   const Vec3& k = axis.direction;
   const double s = std::sin(angle_rad);
@@ -20,6 +18,8 @@ Eigen::Isometry3d rotation_about(const RotaryAxis& axis, double angle_rad) {
   t.makeAffine();
   return t;
 }
+
+namespace {
 
 //! Signed angle about unit `w` that turns `from` onto `to` (both projected onto the plane normal
 //! to w); `fallback` when `from` or `to` lies along w, where any angle is a solution.

@@ -50,6 +50,10 @@ struct OrientationSolutions {
   int count = 0;
 };
 
+//! Rigid rotation by `angle_rad` about the axis' zero-pose line (through its pivot, along its
+//! direction; right-handed).
+Eigen::Isometry3d rotation_about(const RotaryAxis& axis, double angle_rad);
+
 class KinematicChain {
  public:
   //! `rotary` in chain order: table axes from the machine base out to the part, then head axes
