@@ -465,9 +465,10 @@ struct FastCollisionChecker::Impl {
         ++stats.confirmed_colliding;
         return false;
       }
+    // The query kept only beads within the sphere: the face planes are what is left to try.
     Window near;
     for (const Bead* b : w.beads)
-      if (!bead_separated(shape, placed(*b, to_head))) near.beads.push_back(b);
+      if (!beyond_a_face(shape.hull, placed(*b, to_head))) near.beads.push_back(b);
     if (near.beads.empty()) return true;
     if (ray_proves_collision(stats, shape, rays[which], to_part, limit)) {
       ++stats.decided_colliding_early;
@@ -560,8 +561,10 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
     const bool first = whole;
     whole = false;
-    if (m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm, shape.bounding_radius_mm + 0.5 * bound) &&
-        m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) {
+    // The machine-frame pose is needed only for parts fixed there.
+    const bool frame_ok = !m.frame_mesh || m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm,
+                                                         shape.bounding_radius_mm + 0.5 * bound);
+    if (frame_ok && m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) {
       if (first) ++stats_.edges_free_early;
       return CollisionModel::Interval::free;
     }
