@@ -4,10 +4,10 @@
 
 #include <random>
 
-#include "maam/candidate_graph.hpp"
-#include "maam/kinematics.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/singularity.hpp"
+#include "maam/machine/kinematics.hpp"
+#include "maam/machine/machine_profile.hpp"
+#include "maam/plan/candidate_graph.hpp"
+#include "maam/plan/singularity.hpp"
 
 namespace {
 

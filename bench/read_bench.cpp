@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "maam/layer_thickness.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/io/layer_thickness.hpp"
+#include "maam/io/waypoint_reader.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 2) {

@@ -5,7 +5,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "maam/machine_profile.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace maam::fuzz {
 

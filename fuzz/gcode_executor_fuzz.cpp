@@ -6,7 +6,7 @@
 
 #include "fuzz_support.hpp"
 #include "maam/error.hpp"
-#include "maam/gcode_executor.hpp"
+#include "maam/gcode/gcode_executor.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const maam::MachineProfile profile = maam::fuzz::reference_profile();

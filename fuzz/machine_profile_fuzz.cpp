@@ -5,7 +5,7 @@
 
 #include "fuzz_support.hpp"
 #include "maam/error.hpp"
-#include "maam/machine_profile.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::filesystem::path file = maam::fuzz::scratch_folder() / "profile.json";

@@ -6,7 +6,7 @@
 
 #include "fuzz_support.hpp"
 #include "maam/error.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/io/waypoint_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::filesystem::path folder = maam::fuzz::scratch_folder() / "waypoint";

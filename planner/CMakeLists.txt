@@ -1,15 +1,15 @@
-file(GLOB MAAM_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE MAAM_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # The profile schema vendors read is the one the loader enforces: compiled in from its file.
 set(MAAM_SCHEMA_FILE ${PROJECT_SOURCE_DIR}/machine_profiles/schema/machine_profile.schema.json)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MAAM_SCHEMA_FILE})
 file(READ ${MAAM_SCHEMA_FILE} MAAM_PROFILE_SCHEMA)
-configure_file(src/profile_schema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/profile_schema.cpp @ONLY)
+configure_file(src/machine/profile_schema.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/profile_schema.cpp @ONLY)
 find_package(valijson REQUIRED)
 
 add_library(maam_planner ${MAAM_PLANNER_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/profile_schema.cpp)
 add_library(maam::planner ALIAS maam_planner)
 # GCC 12 warns falsely (-Wrestrict) inside valijson's JSON-pointer code, inlined into this file.
-set_source_files_properties(src/schema_validation.cpp PROPERTIES COMPILE_OPTIONS -Wno-restrict)
+set_source_files_properties(src/machine/schema_validation.cpp PROPERTIES COMPILE_OPTIONS -Wno-restrict)
 target_include_directories(maam_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(maam_planner

@@ -3,9 +3,9 @@
 #include <cstdio>
 
 #include "maam/error.hpp"
-#include "maam/machine_meshes.hpp"
-#include "maam/mesh.hpp"
-#include "maam/sample_shapes.hpp"
+#include "maam/fixtures/sample_shapes.hpp"
+#include "maam/io/mesh.hpp"
+#include "maam/machine/machine_meshes.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Writes analytic curved-layer sample parts (waypoint/ and layer/ folders)."};

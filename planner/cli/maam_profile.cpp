@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "maam/error.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/profile_tools.hpp"
+#include "maam/machine/machine_profile.hpp"
+#include "maam/machine/profile_tools.hpp"
 
 namespace {
 

@@ -12,16 +12,16 @@
 
 #include <fmt/format.h>
 
-#include "maam/collision_fast.hpp"
-#include "maam/collision_model.hpp"
+#include "maam/collision/collision_fast.hpp"
+#include "maam/collision/collision_model.hpp"
 #include "maam/error.hpp"
-#include "maam/gcode_writer.hpp"
-#include "maam/memory_streams.hpp"
-#include "maam/layer_thickness.hpp"
+#include "maam/gcode/gcode_writer.hpp"
+#include "maam/io/layer_thickness.hpp"
+#include "maam/io/memory_streams.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
-#include "collision_report.hpp"
-#include "pose_check_report.hpp"
+#include "report/collision_report.hpp"
+#include "report/pose_check_report.hpp"
 
 namespace maam {
 namespace {

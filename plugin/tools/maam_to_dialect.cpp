@@ -5,10 +5,10 @@
 #include <fstream>
 
 #include "maam/error.hpp"
-#include "maam/layer_thickness.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/toolpath_gcode_reader.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/io/layer_thickness.hpp"
+#include "maam/io/toolpath_gcode_reader.hpp"
+#include "maam/io/waypoint_reader.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Writes a waypoint folder (N.txt: x y z nx ny nz) as tool-vector G-code (G1 X Y Z I J K E)."};

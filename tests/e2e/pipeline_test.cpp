@@ -8,8 +8,8 @@
 
 #include "e2e_support.hpp"
 #include "maam/error.hpp"
+#include "maam/fixtures/sample_shapes.hpp"
 #include "maam/pipeline.hpp"
-#include "maam/sample_shapes.hpp"
 
 namespace maam {
 namespace {

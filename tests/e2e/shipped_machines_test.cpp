@@ -10,7 +10,7 @@
 #include <string>
 
 #include "e2e_support.hpp"
-#include "maam/machine_profile.hpp"
+#include "maam/machine/machine_profile.hpp"
 #include "maam/pipeline.hpp"
 
 namespace maam {

@@ -10,9 +10,9 @@
 
 #include "collision_support.hpp"
 #include "e2e_support.hpp"
-#include "maam/collision_fixtures.hpp"
+#include "maam/fixtures/collision_fixtures.hpp"
+#include "maam/io/toolpath_gcode_reader.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
-#include "maam/toolpath_gcode_reader.hpp"
 
 namespace maam {
 namespace {

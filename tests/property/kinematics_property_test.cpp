@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "maam/kinematics.hpp"
-#include "maam/machine_profile.hpp"
+#include "maam/machine/kinematics.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace maam {
 namespace {

@@ -9,10 +9,10 @@
 
 #include "collision_support.hpp"
 #include "e2e_support.hpp"
-#include "maam/collision_exact.hpp"
-#include "maam/collision_fast.hpp"
-#include "maam/collision_model.hpp"
-#include "maam/machine_profile.hpp"
+#include "maam/collision/collision_exact.hpp"
+#include "maam/collision/collision_fast.hpp"
+#include "maam/collision/collision_model.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace maam {
 namespace {

@@ -2,13 +2,13 @@
 
 #include <sstream>
 
-#include "maam/collision_exact.hpp"
-#include "maam/collision_fixtures.hpp"
-#include "maam/collision_model.hpp"
-#include "maam/gcode_executor.hpp"
-#include "maam/gcode_words.hpp"
-#include "maam/layer_thickness.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/collision/collision_exact.hpp"
+#include "maam/collision/collision_model.hpp"
+#include "maam/fixtures/collision_fixtures.hpp"
+#include "maam/gcode/gcode_executor.hpp"
+#include "maam/io/gcode_words.hpp"
+#include "maam/io/layer_thickness.hpp"
+#include "maam/io/waypoint_reader.hpp"
 
 namespace maam::test {
 void PrintTo(const CollisionFixtureCase& f, std::ostream* os) { *os << f.name; }

@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "maam/fixtures/sample_shapes.hpp"
 #include "maam/pipeline.hpp"
-#include "maam/sample_shapes.hpp"
 
 namespace maam::test {
 
-//! One of the analytic collision fixtures (maam/collision_fixtures.hpp), for parameterised tests.
+//! One of the analytic collision fixtures (maam/fixtures/collision_fixtures.hpp), for parameterised tests.
 struct CollisionFixtureCase {
   const char* name;
   SampleModel (*make)();

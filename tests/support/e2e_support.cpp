@@ -3,9 +3,9 @@
 #include <random>
 #include <sstream>
 
-#include "maam/gcode_executor.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/gcode/gcode_executor.hpp"
+#include "maam/io/waypoint_reader.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace maam::test {
 

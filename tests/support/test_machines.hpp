@@ -1,8 +1,8 @@
 // Machines built in code for tests that must not depend on the shipped profile files.
 #pragma once
 
-#include "maam/kinematics.hpp"
-#include "maam/machine_profile.hpp"
+#include "maam/machine/kinematics.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace maam::test {
 

@@ -4,9 +4,9 @@
 
 #include <random>
 
-#include "maam/bead.hpp"
-#include "maam/collision_geometry.hpp"
-#include "maam/collision_model.hpp"
+#include "maam/collision/bead.hpp"
+#include "maam/collision/collision_geometry.hpp"
+#include "maam/collision/collision_model.hpp"
 
 namespace maam {
 namespace {

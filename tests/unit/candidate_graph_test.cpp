@@ -4,7 +4,7 @@
 #include <limits>
 #include <random>
 
-#include "maam/candidate_graph.hpp"
+#include "maam/plan/candidate_graph.hpp"
 
 namespace maam {
 namespace {

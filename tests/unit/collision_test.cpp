@@ -5,11 +5,11 @@
 #include <cstdlib>
 #include <random>
 
-#include "maam/collision_exact.hpp"
-#include "maam/collision_fast.hpp"
-#include "maam/collision_fixtures.hpp"
-#include "maam/collision_model.hpp"
-#include "maam/machine_meshes.hpp"
+#include "maam/collision/collision_exact.hpp"
+#include "maam/collision/collision_fast.hpp"
+#include "maam/collision/collision_model.hpp"
+#include "maam/fixtures/collision_fixtures.hpp"
+#include "maam/machine/machine_meshes.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

@@ -1,4 +1,4 @@
-#include "maam/feed.hpp"
+#include "maam/machine/feed.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "maam/gcode_executor.hpp"
+#include "maam/gcode/gcode_executor.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "maam/error.hpp"
-#include "maam/gcode_writer.hpp"
+#include "maam/gcode/gcode_writer.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

@@ -2,8 +2,8 @@
 // trajectory writer and the converter all rely on.
 #include <gtest/gtest.h>
 
-#include "maam/gcode_move_writer.hpp"
-#include "maam/gcode_words.hpp"
+#include "maam/gcode/gcode_move_writer.hpp"
+#include "maam/io/gcode_words.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

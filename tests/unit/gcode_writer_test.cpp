@@ -1,4 +1,4 @@
-#include "maam/gcode_writer.hpp"
+#include "maam/gcode/gcode_writer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <random>
 #include <sstream>
 
-#include "maam/feed.hpp"
+#include "maam/machine/feed.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "maam/kinematics.hpp"
+#include "maam/machine/kinematics.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "maam/error.hpp"
-#include "maam/layer_thickness.hpp"
-#include "maam/mesh.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/io/layer_thickness.hpp"
+#include "maam/io/mesh.hpp"
+#include "maam/io/waypoint_reader.hpp"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include <thread>
 #include <tuple>
 
-#include "maam/lazy_path_search.hpp"
+#include "maam/plan/lazy_path_search.hpp"
 
 namespace maam {
 namespace {

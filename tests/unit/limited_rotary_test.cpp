@@ -7,10 +7,10 @@
 #include <sstream>
 #include <string>
 
-#include "maam/gcode_executor.hpp"
-#include "maam/gcode_writer.hpp"
-#include "maam/planner.hpp"
-#include "maam/pose_check.hpp"
+#include "maam/gcode/gcode_executor.hpp"
+#include "maam/gcode/gcode_writer.hpp"
+#include "maam/plan/planner.hpp"
+#include "maam/report/pose_check.hpp"
 
 namespace maam {
 namespace {

@@ -9,8 +9,8 @@
 #include <string>
 #include <utility>
 
-#include "maam/machine_meshes.hpp"
-#include "maam/mesh.hpp"
+#include "maam/io/mesh.hpp"
+#include "maam/machine/machine_meshes.hpp"
 
 namespace {
 

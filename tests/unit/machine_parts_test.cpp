@@ -6,14 +6,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "maam/collision_exact.hpp"
-#include "maam/collision_fast.hpp"
-#include "maam/collision_fixtures.hpp"
-#include "maam/collision_model.hpp"
-#include "maam/error.hpp"
-#include "maam/machine_meshes.hpp"
-#include "maam/machine_profile.hpp"
 #include "e2e_support.hpp"
+#include "maam/collision/collision_exact.hpp"
+#include "maam/collision/collision_fast.hpp"
+#include "maam/collision/collision_model.hpp"
+#include "maam/error.hpp"
+#include "maam/fixtures/collision_fixtures.hpp"
+#include "maam/machine/machine_meshes.hpp"
+#include "maam/machine/machine_profile.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

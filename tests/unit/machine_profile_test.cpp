@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "maam/error.hpp"
-#include "maam/machine_profile.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "maam/error.hpp"
-#include "maam/mesh.hpp"
+#include "maam/io/mesh.hpp"
 
 namespace {
 

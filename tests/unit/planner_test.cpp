@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 
-#include "maam/feed.hpp"
-#include "maam/gcode_writer.hpp"
-#include "maam/pose_check.hpp"
+#include "maam/gcode/gcode_writer.hpp"
+#include "maam/machine/feed.hpp"
+#include "maam/report/pose_check.hpp"
 
 #include <sstream>
-#include "maam/planner.hpp"
+#include "maam/plan/planner.hpp"
 
 namespace maam {
 namespace {

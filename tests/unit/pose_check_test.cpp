@@ -1,14 +1,14 @@
 // The report's pose check must catch a writer or profile mistake, not only pass on correct output.
-#include "maam/pose_check.hpp"
+#include "maam/report/pose_check.hpp"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 #include <string>
 
-#include "maam/gcode_writer.hpp"
-#include "maam/planner.hpp"
-#include "maam/sample_shapes.hpp"
+#include "maam/fixtures/sample_shapes.hpp"
+#include "maam/gcode/gcode_writer.hpp"
+#include "maam/plan/planner.hpp"
 
 namespace maam {
 namespace {

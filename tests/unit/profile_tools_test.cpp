@@ -1,5 +1,5 @@
 // maam-profile's library side: the derived quantities, pose parsing and the picture.
-#include "maam/profile_tools.hpp"
+#include "maam/machine/profile_tools.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "maam/error.hpp"
-#include "maam/gcode_executor.hpp"
+#include "maam/gcode/gcode_executor.hpp"
 
 namespace maam {
 namespace {

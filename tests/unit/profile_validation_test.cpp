@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "maam/error.hpp"
-#include "maam/machine_meshes.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/mesh.hpp"
+#include "maam/io/mesh.hpp"
+#include "maam/machine/machine_meshes.hpp"
+#include "maam/machine/machine_profile.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "maam/singularity.hpp"
-#include "maam/smoothing.hpp"
+#include "maam/plan/singularity.hpp"
+#include "maam/plan/smoothing.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

@@ -9,10 +9,10 @@
 #include <random>
 #include <sstream>
 
-#include "maam/gcode_executor.hpp"
-#include "maam/sample_shapes.hpp"
+#include "maam/fixtures/sample_shapes.hpp"
+#include "maam/gcode/gcode_executor.hpp"
+#include "maam/io/toolpath_gcode_reader.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
-#include "maam/toolpath_gcode_reader.hpp"
 #include "test_machines.hpp"
 
 namespace maam {

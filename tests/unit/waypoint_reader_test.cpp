@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "maam/error.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/io/waypoint_reader.hpp"
 
 namespace {
 

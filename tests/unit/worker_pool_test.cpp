@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "worker_pool.hpp"
+#include "plan/worker_pool.hpp"
 
 namespace maam {
 namespace {

@@ -7,10 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "maam/gcode_executor.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/planner.hpp"
-#include "maam/waypoint_reader.hpp"
+#include "maam/gcode/gcode_executor.hpp"
+#include "maam/io/waypoint_reader.hpp"
+#include "maam/machine/machine_profile.hpp"
+#include "maam/plan/planner.hpp"
+#include "maam/toolpath_gcode_converter.hpp"
 
 namespace maam {
 
@@ -45,5 +46,19 @@ PlannerSettings planner_settings(const PipelineOptions& options, const MachinePr
 
 //! Throws InputError for input or options it cannot use.
 PipelineResult run_pipeline(const PipelineOptions& options);
+
+//! maam-plan --input FILE.gcode: the whole file as one chunk, plus a report. Exposed so the
+//! command line and the tests run exactly what the plugin runs.
+struct ToolpathGcodeRun {
+  std::string gcode;
+  std::string report_json;
+  ConverterReport report;
+};
+ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
+                                             const PlannerSettings& settings, const std::string& source_name,
+                                             std::optional<CollisionMeshes> collision = std::nullopt);
+
+//! run_pipeline's branch for a G-code file input (maam-plan --input FILE.gcode).
+PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options);
 
 }  // namespace maam

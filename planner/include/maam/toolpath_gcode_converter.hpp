@@ -14,13 +14,12 @@
 #include <string_view>
 #include <vector>
 
-#include "maam/collision_fast.hpp"
-#include "maam/collision_model.hpp"
-#include "maam/gcode_move_writer.hpp"
-#include "maam/machine_profile.hpp"
-#include "maam/pipeline.hpp"
-#include "maam/planner.hpp"
-#include "maam/toolpath_gcode_reader.hpp"
+#include "maam/collision/collision_fast.hpp"
+#include "maam/collision/collision_model.hpp"
+#include "maam/gcode/gcode_move_writer.hpp"
+#include "maam/io/toolpath_gcode_reader.hpp"
+#include "maam/machine/machine_profile.hpp"
+#include "maam/plan/planner.hpp"
 
 namespace maam {
 
@@ -113,19 +112,5 @@ class ToolpathGcodeConverter {
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;
 };
-
-//! maam-plan --input FILE.gcode: the whole file as one chunk, plus a report. Exposed so the
-//! command line and the tests run exactly what the plugin runs.
-struct ToolpathGcodeRun {
-  std::string gcode;
-  std::string report_json;
-  ConverterReport report;
-};
-ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
-                                             const PlannerSettings& settings, const std::string& source_name,
-                                             std::optional<CollisionMeshes> collision = std::nullopt);
-
-//! run_pipeline's branch for a G-code file input (maam-plan --input FILE.gcode).
-PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options);
 
 }  // namespace maam

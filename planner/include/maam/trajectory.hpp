@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "maam/kinematics.hpp"
+#include "maam/machine/kinematics.hpp"
 #include "maam/waypoint.hpp"
 
 namespace maam {

@@ -1,0 +1,62 @@
+// Re-reads written G-code as a firmware of the profile's dialect would execute it, and measures
+// what the print actually does: tip speed per extruding segment against the band, times, material.
+// It works from the text alone (the planner's FK and the dialect's feed semantics), so a writer
+// bug shows up here.
+#pragma once
+
+#include <cstddef>
+#include <istream>
+#include <string>
+#include <vector>
+
+#include "maam/machine/machine_profile.hpp"
+
+namespace maam {
+
+struct ExecutedSegment {
+  Vec3 from_mm = Vec3::Zero();            //!< tip in the part frame at the start
+  Vec3 to_mm = Vec3::Zero();              //!< tip in the part frame at the end
+  Vec3 axis_to = Vec3::UnitZ();           //!< nozzle axis in the part frame at the end
+  double time_s = 0.0;                    //!< firmware time without acceleration
+  double tip_speed_mm_s = 0.0;            //!< |to - from| / time_s
+  double filament_mm = 0.0;
+  int tool = 0;
+  std::size_t line = 0;                   //!< 1-based line of the move
+};
+
+//! Where a move left the tool: the pose FK gives for the axis words as read.
+struct MoveEnd {
+  Vec3 tip_mm = Vec3::Zero();             //!< part frame
+  Vec3 axis = Vec3::UnitZ();              //!< nozzle axis, part frame
+  int tool = 0;
+};
+
+struct ExecutionOptions {
+  bool keep_segments = false;             //!< fill ExecutionStats::segments
+  bool keep_move_ends = false;            //!< fill ExecutionStats::move_ends
+};
+
+struct ExecutionStats {
+  std::size_t lines = 0;
+  std::size_t moves = 0;
+  std::size_t extruding_segments = 0;
+  std::size_t below_band = 0;             //!< extruding segments slower than tip_speed_min
+  std::size_t above_band = 0;             //!< extruding segments faster than tip_speed_max
+  double print_time_s = 0.0;              //!< all moves, no acceleration
+  double extruding_time_s = 0.0;
+  double print_time_accel_s = 0.0;        //!< every move from rest to rest under axis accelerations
+  std::size_t below_band_accel = 0;       //!< the same band check under that pessimistic timing
+  double filament_mm = 0.0;
+  std::vector<ExecutedSegment> segments;  //!< extruding segments, when asked for
+  std::vector<MoveEnd> move_ends;         //!< every move that moved an axis, when asked for
+
+  double out_of_band_share() const {
+    return extruding_segments ? double(below_band + above_band) / double(extruding_segments) : 0.0;
+  }
+};
+
+//! Throws InputError (with the line) on G-code it cannot interpret.
+ExecutionStats execute_gcode(std::istream& in, const MachineProfile& profile,
+                             const ExecutionOptions& options = {});
+
+}  // namespace maam

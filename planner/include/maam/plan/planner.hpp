@@ -1,0 +1,117 @@
+// The planning facade: a print job and a machine in, a machine trajectory and what happened out.
+// Runs ALGORITHM.md steps 1, 2, 4, 5 (and step 3 through the collision interfaces when given).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "maam/collision/collision.hpp"
+#include "maam/machine/machine_profile.hpp"
+#include "maam/plan/singularity.hpp"
+#include "maam/plan/smoothing.hpp"
+#include "maam/trajectory.hpp"
+#include "maam/waypoint.hpp"
+
+namespace maam {
+
+enum class Strategy {
+  singularity_aware,  //!< the method: singular runs processed, shortest path over candidates
+  baseline,           //!< the paper's comparison: B and C held in singular regions, breaks at jumps
+};
+
+struct PlannerSettings {
+  Strategy strategy = Strategy::singularity_aware;
+  SmoothingSettings smoothing;
+  double singular_angle_rad = deg_to_rad(6.0);
+  double target_speed_mm_s = 20.0;
+  //! A segment slower than this share above the band's minimum is broken (margin for rounding).
+  double break_margin = 0.01;
+  //! Baseline only: break between waypoints whose nozzle orientations differ by more than this.
+  double baseline_break_angle_rad = deg_to_rad(15.0);
+  //! Where the rotary axes stand when the job starts (a G-code stream planned layer by layer
+  //! continues from the previous layer's end) [rad]; the winding is kept.
+  std::array<double, 2> start_rotary_rad{0.0, 0.0};
+  const ValidityChecker* validity = nullptr;  //!< null: collision checking off
+  const MotionValidator* motion = nullptr;
+  //! Checkers equal to validity and motion, each safe to call beside them from a thread of its
+  //! own (FastCollisionChecker::sibling): a path's poses and sweeps are then checked in parallel
+  //! batches. The plan does not depend on how many there are.
+  std::vector<std::pair<const ValidityChecker*, const MotionValidator*>> parallel_checkers;
+  //! Orientation variants for a waypoint whose own orientation collides (ALGORITHM.md step 3).
+  struct Variants {
+    int count = 8;                          //!< k samples per round
+    double cap_rad = deg_to_rad(45.0);      //!< beta around an ordinary orientation
+    double singular_cap_rad = deg_to_rad(10.0);  //!< beta around a singularity-processed one
+    double widen = 1.1;                     //!< beta grows by this while no variant is free
+    int max_rounds = 12;
+    std::uint64_t seed = 1;
+    //! No free variant: false prints the least-penetrating one, true leaves the waypoint out;
+    //! either way it is reported.
+    bool skip_unavoidable = false;
+  } variants;
+
+  //! Profile values for the angle and speed.
+  static PlannerSettings from_profile(const MachineProfile& profile);
+};
+
+struct SingularRunRecord {
+  std::size_t layer = 0;
+  std::size_t first_id = 0;               //!< waypoint ids of the run's ends
+  std::size_t last_id = 0;
+  SingularRunKind kind = SingularRunKind::minor_arc;
+};
+
+struct BreakRecord {
+  std::size_t layer = 0;
+  std::size_t waypoint_id = 0;            //!< the waypoint where the print stops and resumes
+  double tip_speed_mm_s = 0.0;            //!< the tip speed the segment would have had
+};
+
+//! A waypoint no variant could free: printed with the least-penetrating one, or skipped.
+struct CollisionRecord {
+  std::size_t layer = 0;
+  std::size_t waypoint_id = 0;
+  double penetration_mm = 0.0;
+  bool skipped = false;
+};
+
+struct CollisionSummary {
+  bool enabled = false;
+  std::size_t waypoints_colliding = 0;    //!< whose own orientation collided: needed variants
+  std::size_t waypoints_freed = 0;        //!< of those, printed with a free variant
+  std::size_t variants_drawn = 0;
+  std::size_t variant_rounds = 0;         //!< rounds of drawing, widening included
+  std::vector<CollisionRecord> unavoidable;
+  //! Stretches where no collision-free chain of edges existed: planned without the edge check,
+  //! with a break at each colliding edge of the chosen path.
+  std::size_t edge_fallbacks = 0;
+  std::size_t breaks_for_collision = 0;
+  //! Breaks whose arrival pose collided at the resume, resumed in another free candidate instead.
+  std::size_t resumes_moved = 0;
+  //! Breaks whose resume pose or resumed segment still collides (printed and reported).
+  std::size_t colliding_edges_printed = 0;
+};
+
+struct PlanSummary {
+  std::size_t toolpaths = 0;
+  std::size_t waypoints_planned = 0;      //!< waypoints in the trajectory (resumed ones counted once)
+  std::size_t singular_waypoints = 0;
+  std::vector<SingularRunRecord> singular_runs;
+  std::vector<BreakRecord> breaks;
+  std::vector<SkippedWaypoint> not_printed;  //!< unreachable waypoints, with reasons
+  std::size_t nodes = 0;                  //!< candidate configurations in the graphs
+  CollisionSummary collision;
+};
+
+struct PlanResult {
+  MachineTrajectory trajectory;
+  PlanSummary summary;
+};
+
+PlanResult plan(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings);
+
+}  // namespace maam

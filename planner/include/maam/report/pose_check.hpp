@@ -1,0 +1,29 @@
+// Reads written G-code back with the machine's FK and measures how far each planned waypoint is
+// from where the firmware puts the tip, and how far the nozzle axis is from the planned
+// orientation: the proof that the writer, the axis letters and the dialect agree with the plan.
+#pragma once
+
+#include <cstddef>
+#include <string_view>
+
+#include "maam/machine/machine_profile.hpp"
+#include "maam/trajectory.hpp"
+
+namespace maam {
+
+struct PoseCheck {
+  std::size_t waypoints = 0;              //!< trajectory points checked
+  std::size_t matched = 0;                //!< points a written move reaches (within match radius)
+  double max_position_error_mm = 0.0;     //!< over matched points
+  double max_orientation_error_deg = 0.0; //!< over matched points, against the planned orientation
+  std::size_t worst_position_point = 0;   //!< index in trajectory order
+  std::size_t worst_orientation_point = 0;
+};
+
+//! Re-reads `gcode` as the profile's firmware and walks the trajectory in order, matching each
+//! point to the first later move (same tool) whose tip lies within `match_radius_mm`; points
+//! without such a move count as unmatched.
+PoseCheck check_written_poses(std::string_view gcode, const MachineTrajectory& trajectory,
+                              const MachineProfile& profile, double match_radius_mm = 0.01);
+
+}  // namespace maam

@@ -1,0 +1,586 @@
+#include "maam/collision/collision_fast.hpp"
+
+#include <embree3/rtcore.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace maam {
+namespace {
+
+constexpr unsigned kInvalid = RTC_INVALID_GEOMETRY_ID;
+constexpr float kQueryPad_mm = 1e-3f;  // Embree culls in float: search a little wider, test in double
+constexpr int kRays = 32;
+constexpr int kProbeRays = 8;          // rays of an edge probe: it only has to find the likely hits
+constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many leaves get a probe
+
+//! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
+//! geometry (bounds only; no ray is ever cast at them).
+struct BeadSpan {
+  const Bead* first;
+};
+
+void bead_box(const RTCBoundsFunctionArguments* args) {
+  const Bead& b = static_cast<const BeadSpan*>(args->geometryUserPtr)->first[args->primID];
+  Vec3 lo, hi;
+  bead_bounds(b, lo, hi);
+  RTCBounds* o = args->bounds_o;
+  o->lower_x = std::nextafter(float(lo.x()), -1e30f), o->lower_y = std::nextafter(float(lo.y()), -1e30f);
+  o->lower_z = std::nextafter(float(lo.z()), -1e30f);
+  o->upper_x = std::nextafter(float(hi.x()), 1e30f), o->upper_y = std::nextafter(float(hi.y()), 1e30f);
+  o->upper_z = std::nextafter(float(hi.z()), 1e30f);
+}
+void no_intersect(const RTCIntersectFunctionNArguments*) {}
+void no_occluded(const RTCOccludedFunctionNArguments*) {}
+
+//! A bead for FCL: the box of its rectangle thickened by the rounding, and capsules on the
+//! rectangle's edges (the mid-line alone when it has no width); together exactly the bead.
+bool fcl_bead_collides(const fcl::Convexd& head, const fcl::Transform3d& tf_head, const Bead& b,
+                       const fcl::CollisionRequestd& request) {
+  const double r = b.rounding_mm;
+  auto capsule = [&](const Vec3& p, const Vec3& q) {
+    const Vec3 d = q - p;
+    const double len = d.norm();
+    const fcl::Capsuled shape(r, len);
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = 0.5 * (p + q);
+    if (len > 0.0) tf.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), d / len).toRotationMatrix();
+    fcl::CollisionResultd result;
+    return fcl::collide(&head, tf_head, &shape, tf, request, result) > 0;
+  };
+  const double span = b.span_mm.norm();
+  if (!(span > 0.0)) return capsule(b.a_mm, b.b_mm);
+  const Vec3 d = b.b_mm - b.a_mm;
+  const double len = d.norm();
+  if (len > 0.0) {
+    const fcl::Boxd box(len, 2.0 * span, 2.0 * r);
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    const Vec3 x = d / len, y = b.span_mm / span;
+    tf.linear().col(0) = x;
+    tf.linear().col(1) = y;
+    tf.linear().col(2) = x.cross(y);
+    tf.translation() = 0.5 * (b.a_mm + b.b_mm);
+    fcl::CollisionResultd result;
+    if (fcl::collide(&head, tf_head, &box, tf, request, result) > 0) return true;
+  }
+  const auto c = core_corners(b);
+  for (std::size_t k = 0; k < 4; ++k)
+    if (capsule(c[k], c[(k + 1) % 4])) return true;
+  return false;
+}
+
+std::shared_ptr<fcl::Convexd> to_fcl(const ConvexPolytope& poly) {
+  auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(poly.vertices.begin(), poly.vertices.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->reserve(poly.triangles.size() * 4);
+  for (const auto& t : poly.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  return std::make_shared<fcl::Convexd>(vertices, int(poly.triangles.size()), faces);
+}
+
+}  // namespace
+
+struct FastCollisionChecker::Impl {
+  //! What a point query or ray filter needs to know; the Embree context is the first member.
+  struct RayContext {
+    RTCIntersectContext base;
+    const Impl* self;
+    std::size_t limit;
+  };
+  struct Window {
+    std::vector<const Bead*> beads;
+    std::vector<const std::array<Vec3, 3>*> triangles;
+  };
+  struct Query {
+    const Impl* self;
+    std::size_t limit;
+    Vec3 centre;
+    double radius;
+    bool collect;
+    bool found;
+    Window* window;
+    //! Set: beads the head's face planes, pushed out by `grow`, separate from the head are passed over.
+    const ConvexPolytope* screen = nullptr;
+    const Eigen::Isometry3d* to_head = nullptr;
+    double grow = 0.0;
+  };
+
+  explicit Impl(const CollisionModel& m) : model(m) {
+    device = rtcNewDevice("threads=1");
+    if (!device) throw std::runtime_error("Embree: cannot create a device");
+    top = rtcNewScene(device);
+    top_points = rtcNewScene(device);
+    // The platform is geometry 0 of the top scenes; layer l is instance l + 1.
+    if (!model.platform().empty()) {
+      attach_platform(top, 0);
+      attach_platform(top_points, 0);
+    }
+    add_layers();
+
+    if (!model.frame_parts().empty()) {
+      frame_mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      frame_mesh->beginModel(int(model.frame_parts().size()), int(3 * model.frame_parts().size()));
+      frame_lo = frame_hi = model.frame_parts().front()[0];
+      for (const auto& t : model.frame_parts()) {
+        frame_mesh->addTriangle(t[0], t[1], t[2]);
+        for (const Vec3& p : t) frame_lo = frame_lo.cwiseMin(p), frame_hi = frame_hi.cwiseMax(p);
+      }
+      frame_mesh->endModel();
+    }
+    // Shape 0 is the head, shape 1 + k the head at the model's inflation level k.
+    shapes.push_back(&model.head());
+    for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) shapes.push_back(&model.inflated_head(k));
+    for (const HeadShape* shape : shapes) {
+      convexes.push_back(to_fcl(shape->hull));
+      auto& ends = rays.emplace_back();
+      const auto& v = shape->hull.vertices;
+      const std::size_t n = std::min<std::size_t>(kRays, v.size());
+      for (std::size_t k = 0; k < n; ++k) ends.push_back(v[k * v.size() / n]);
+    }
+    for (std::size_t k = 0; k < rays[0].size(); k += rays[0].size() / kProbeRays + 1)
+      probe_rays.push_back(rays[0][k]);
+  }
+
+  //! Scenes for the model's layers that have none yet (all, on construction). Runs beside no query.
+  void add_layers() {
+    const auto& beads = model.beads();
+    const std::size_t built = instances.size(), layers = model.layer_count();
+    layer_offset.assign(layers + 1, beads.size());
+    for (std::size_t i = beads.size(); i-- > 0;) layer_offset[beads[i].layer] = i;
+    for (std::size_t l = layers; l-- > 0;) layer_offset[l] = std::min(layer_offset[l], layer_offset[l + 1]);
+    instances.resize(layers, nullptr);
+    point_instances.resize(layers, nullptr);
+    spans.resize(layers);
+    for (std::size_t l = built; l < layers; ++l) {
+      const std::size_t first = layer_offset[l], count = layer_offset[l + 1] - first;
+      if (count == 0) continue;
+      RTCScene scene = rtcNewScene(device);
+      // Rays meet each bead's rectangle, two triangles inside the bead: a hit lies in material.
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), 4 * count));
+      auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(unsigned), 2 * count));
+      for (std::size_t k = 0; k < count; ++k) {
+        const auto corners = core_corners(beads[first + k]);
+        for (std::size_t c = 0; c < 4; ++c)
+          for (int x = 0; x < 3; ++x) v[12 * k + 3 * c + std::size_t(x)] = float(corners[c][x]);
+        const unsigned base = unsigned(4 * k);
+        const unsigned tri[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
+        std::copy(tri, tri + 6, index + 6 * k);
+      }
+      rtcSetGeometryIntersectFilterFunction(g, &Impl::printed_only);
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(scene, g);
+      rtcReleaseGeometry(g);
+      rtcCommitScene(scene);
+      layer_scenes.push_back(scene);
+      RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(inst, scene);
+      const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+      rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+      rtcCommitGeometry(inst);
+      rtcAttachGeometryByID(top, inst, unsigned(l + 1));
+      rtcDisableGeometry(inst);
+      instances[l] = inst;
+
+      spans[l].first = beads.data() + first;
+      RTCScene pscene = rtcNewScene(device);
+      RTCGeometry u = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+      rtcSetGeometryUserPrimitiveCount(u, unsigned(count));
+      rtcSetGeometryUserData(u, &spans[l]);
+      rtcSetGeometryBoundsFunction(u, &bead_box, nullptr);
+      rtcSetGeometryIntersectFunction(u, &no_intersect);
+      rtcSetGeometryOccludedFunction(u, &no_occluded);
+      rtcCommitGeometry(u);
+      rtcAttachGeometry(pscene, u);
+      rtcReleaseGeometry(u);
+      rtcCommitScene(pscene);
+      layer_scenes.push_back(pscene);
+      RTCGeometry pinst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(pinst, pscene);
+      rtcSetGeometryTransform(pinst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+      rtcCommitGeometry(pinst);
+      rtcAttachGeometryByID(top_points, pinst, unsigned(l + 1));
+      rtcDisableGeometry(pinst);
+      point_instances[l] = pinst;
+    }
+    rtcCommitScene(top);
+    rtcCommitScene(top_points);
+    check("building the obstacle scenes");
+  }
+
+  void attach_platform(RTCScene scene, unsigned id) {
+    const auto& platform = model.platform();
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), 3 * platform.size()));
+    auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned), platform.size()));
+    for (std::size_t t = 0; t < platform.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& p = platform[t][std::size_t(k)];
+        float* out = v + 9 * t + 3 * std::size_t(k);
+        out[0] = float(p.x()), out[1] = float(p.y()), out[2] = float(p.z());
+        index[3 * t + std::size_t(k)] = unsigned(3 * t + std::size_t(k));
+      }
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(scene, g, id);
+    rtcReleaseGeometry(g);
+  }
+
+  ~Impl() {
+    for (RTCGeometry inst : instances)
+      if (inst) rtcReleaseGeometry(inst);
+    for (RTCGeometry inst : point_instances)
+      if (inst) rtcReleaseGeometry(inst);
+    rtcReleaseScene(top);
+    rtcReleaseScene(top_points);
+    for (RTCScene s : layer_scenes) rtcReleaseScene(s);
+    rtcReleaseDevice(device);
+  }
+
+  void check(const char* what) const {
+    if (const RTCError e = rtcGetDeviceError(device); e != RTC_ERROR_NONE)
+      throw std::runtime_error(std::string("Embree: ") + what + " failed (error " + std::to_string(int(e)) + ")");
+  }
+
+  //! Instances of the layers up to the one being printed are in the top scene, later ones not.
+  //! Siblings share the scenes: the first call for a new layer switches them (calls at once are
+  //! for one layer, so none is traversing them meanwhile).
+  void activate(std::size_t order_limit) const {
+    const std::size_t layer = model.layer_of(order_limit);
+    if (active_layer.load(std::memory_order_acquire) == layer) return;
+    const std::lock_guard lock(activation);
+    const std::size_t current = active_layer.load(std::memory_order_relaxed);
+    if (current == layer) return;
+    for (std::size_t l = 0; l < instances.size(); ++l) {
+      if (!instances[l]) continue;
+      const bool on = l <= layer;
+      const bool was = current != kNone && l <= current;
+      if (on && !was) rtcEnableGeometry(instances[l]), rtcEnableGeometry(point_instances[l]);
+      if (!on && was) rtcDisableGeometry(instances[l]), rtcDisableGeometry(point_instances[l]);
+    }
+    rtcCommitScene(top);
+    rtcCommitScene(top_points);
+    active_layer.store(layer, std::memory_order_release);
+  }
+
+  const Bead& bead(unsigned layer, unsigned prim) const { return model.beads()[layer_offset[layer] + prim]; }
+
+  static void printed_only(const RTCFilterFunctionNArguments* args) {
+    const auto* ctx = reinterpret_cast<const RayContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      const unsigned layer = RTCHitN_instID(args->hit, args->N, i, 0) - 1;
+      const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+      if (ctx->self->bead(layer, prim / 2).order > ctx->limit) args->valid[i] = 0;
+    }
+  }
+
+  static bool visit(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<Query*>(args->userPtr);
+    const RTCPointQueryContext* ctx = args->context;
+    const unsigned layer = ctx->instStackSize > 0 ? ctx->instID[ctx->instStackSize - 1] - 1 : kInvalid;
+    double d;
+    const Bead* b = nullptr;
+    const std::array<Vec3, 3>* t = nullptr;
+    if (layer != kInvalid) {
+      b = &q->self->bead(layer, args->primID);
+      if (b->order > q->limit) return false;
+      d = bead_distance(*b, q->centre);
+    } else {
+      t = &q->self->model.platform()[args->primID];
+      d = (closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm();
+    }
+    if (d > q->radius) return false;
+    if (b && q->screen && beyond_a_face(*q->screen, placed(*b, *q->to_head), q->grow)) return false;
+    q->found = true;
+    if (q->collect) {
+      if (b) q->window->beads.push_back(b);
+      else q->window->triangles.push_back(t);
+      return false;
+    }
+    args->query->radius = 0.0f;  // one is enough: stop the traversal
+    return true;
+  }
+
+  //! Whether any obstacle of order <= limit comes within `radius` of `centre`; with `window`,
+  //! collects all of them.
+  bool any_within(CollisionStats& stats, const Vec3& centre, double radius, std::size_t limit, Window* window) const {
+    Query q{this, limit, centre, radius, window != nullptr, false, window};
+    return run(stats, q);
+  }
+
+  bool run(CollisionStats& stats, Query& q) const {
+    ++stats.point_queries;
+    RTCPointQuery pq;
+    pq.x = float(q.centre.x()), pq.y = float(q.centre.y()), pq.z = float(q.centre.z());
+    pq.radius = float(q.radius) * (1.0f + 1e-6f) + kQueryPad_mm;
+    pq.time = 0.0f;
+    RTCPointQueryContext ctx;
+    rtcInitPointQueryContext(&ctx);
+    rtcPointQuery(top_points, &pq, &ctx, &Impl::visit, &q);
+    return q.found;
+  }
+
+  //! Whether the placed shape grown by `grow` is proven free of the obstacles of order <= limit:
+  //! nothing within its bounding sphere, or only beads one of its face planes separates. A
+  //! platform triangle in the sphere leaves it unproven.
+  bool grown_clear(CollisionStats& stats, const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow,
+                   std::size_t limit) const {
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    Query q{this, limit, to_part * shape.centre_mm, shape.bounding_radius_mm + grow, false, false, nullptr,
+            &shape.hull, &to_head, grow};
+    return !run(stats, q);
+  }
+
+  //! A ray from the core to a hull vertex lies inside the head; a hit on it, checked again in
+  //! double precision a little inside the obstacle, proves a collision.
+  bool ray_proves_collision(CollisionStats& stats, const HeadShape& shape, const std::vector<Vec3>& ends,
+                            const Eigen::Isometry3d& to_part, std::size_t limit) const {
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    const Vec3 origin = to_part * shape.core_mm;
+    for (const Vec3& end_head : ends) {
+      const Vec3 end = to_part * end_head;
+      const Vec3 dir = end - origin;
+      const double len = dir.norm();
+      if (len <= 0.0) continue;
+      ++stats.rays_cast;
+      RayContext ctx;
+      rtcInitIntersectContext(&ctx.base);
+      ctx.self = this;
+      ctx.limit = limit;
+      RTCRayHit rh{};
+      rh.ray.org_x = float(origin.x()), rh.ray.org_y = float(origin.y()), rh.ray.org_z = float(origin.z());
+      rh.ray.dir_x = float(dir.x() / len), rh.ray.dir_y = float(dir.y() / len), rh.ray.dir_z = float(dir.z() / len);
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = float(len);
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.hit.geomID = kInvalid;
+      rh.hit.instID[0] = kInvalid;
+      rtcIntersect1(top, &ctx.base, &rh);
+      if (rh.hit.geomID == kInvalid) continue;
+      const Vec3 x = origin + (double(rh.ray.tfar) / len) * dir;
+      Vec3 inside;
+      if (rh.hit.instID[0] != kInvalid) {
+        // The hit, moved onto the rectangle in double precision, lies inside the bead.
+        const Bead& b = bead(rh.hit.instID[0] - 1, rh.hit.primID / 2);
+        inside = closest_point_on_core(b, x);
+        if ((inside - x).norm() > 1e-2 || !(b.rounding_mm > 0.0)) continue;
+      } else {
+        const auto& t = model.platform()[rh.hit.primID];
+        inside = closest_point_on_triangle(x, t[0], t[1], t[2]);
+        if ((inside - x).norm() > 1e-2) continue;
+      }
+      const Vec3 h = to_head * inside;
+      double g = -std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < shape.hull.normals.size(); ++j)
+        g = std::max(g, shape.hull.normals[j].dot(h) - shape.hull.offsets[j]);
+      if (g < 0.0) return true;
+    }
+    return false;
+  }
+
+  //! `screened`: the beads passed bead_separated already.
+  bool fcl_collides(std::size_t which, const Eigen::Isometry3d& to_part, const Window& w, bool screened = false) const {
+    const fcl::Convexd& head = *convexes[which];
+    const fcl::Transform3d tf_head(to_part.matrix());
+    fcl::CollisionRequestd request;
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    const HeadShape& shape = *shapes[which];
+    for (const Bead* b : w.beads) {
+      if (!screened && bead_separated(shape, placed(*b, to_head))) continue;
+      if (fcl_bead_collides(head, tf_head, *b, request)) return true;
+    }
+    if (w.triangles.empty()) return false;
+    // FCL has no convex-triangle pair; a small mesh of the window's triangles has one.
+    fcl::BVHModel<fcl::OBBRSSd> mesh;
+    mesh.beginModel(int(w.triangles.size()), int(3 * w.triangles.size()));
+    for (const auto* t : w.triangles) mesh.addTriangle((*t)[0], (*t)[1], (*t)[2]);
+    mesh.endModel();
+    fcl::CollisionResultd result;
+    return fcl::collide(&head, tf_head, &mesh, fcl::Transform3d::Identity(), request, result) > 0;
+  }
+
+  //! Whether the sphere misses the box around the parts fixed in the frame (machine frame).
+  bool frame_clear(const Vec3& centre_machine, double radius) const {
+    if (!frame_mesh) return true;
+    const Vec3 nearest = centre_machine.cwiseMax(frame_lo).cwiseMin(frame_hi);
+    return (nearest - centre_machine).norm() > radius;
+  }
+
+  //! The parts fixed in the frame are few and static: a sphere against their box first, FCL on
+  //! their BVH after.
+  bool frame_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t which) const {
+    if (!frame_mesh) return true;
+    const HeadShape& shape = *shapes[which];
+    const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
+    if (frame_clear(to_machine * shape.centre_mm, shape.bounding_radius_mm)) return true;
+    ++stats.passed_exact;
+    const fcl::Convexd& head = *convexes[which];
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    if (fcl::collide(&head, fcl::Transform3d(to_machine.matrix()), frame_mesh.get(), fcl::Transform3d::Identity(),
+                     request, result) == 0)
+      return true;
+    ++stats.confirmed_colliding;
+    return false;
+  }
+
+  //! The head (shape 0) or an inflated head (1 + level) at q against obstacles of order <= limit.
+  bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t which) const {
+    ++stats.pose_checks;
+    if (!frame_free(stats, q, tool, which)) return false;
+    activate(limit);
+    const HeadShape& shape = *shapes[which];
+    const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
+    const Vec3 centre = to_part * shape.centre_mm;
+    // One query collects what lies within the head's sphere: with nothing there it costs what a
+    // stop-at-the-first query would, and near material it spares a second traversal.
+    Window w;
+    any_within(stats, centre, shape.bounding_radius_mm, limit, &w);
+    if (w.beads.empty() && w.triangles.empty()) {
+      ++stats.decided_free_early;
+      return true;
+    }
+    // Near material the pose is most often free: screen the obstacles first, so rays and FCL
+    // see only beads no face plane of the head separates from it. The platform's triangles get
+    // the exact test itself (few reach the window).
+    ++stats.passed_exact;
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    for (const auto* t : w.triangles)
+      if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2])) {
+        ++stats.confirmed_colliding;
+        return false;
+      }
+    // The query kept only beads within the sphere: the face planes are what is left to try.
+    Window near;
+    for (const Bead* b : w.beads)
+      if (!beyond_a_face(shape.hull, placed(*b, to_head))) near.beads.push_back(b);
+    if (near.beads.empty()) return true;
+    if (ray_proves_collision(stats, shape, rays[which], to_part, limit)) {
+      ++stats.decided_colliding_early;
+      return false;
+    }
+    if (fcl_collides(which, to_part, near, true)) {
+      ++stats.confirmed_colliding;
+      return false;
+    }
+    return true;
+  }
+
+  static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  const CollisionModel& model;
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;                 //!< for rays: each bead's rectangle as two triangles
+  RTCScene top_points = nullptr;          //!< for distance queries: beads as user geometry
+  std::vector<RTCScene> layer_scenes;
+  std::vector<RTCGeometry> instances;     //!< per layer, null when it has no bead
+  std::vector<RTCGeometry> point_instances;
+  std::deque<BeadSpan> spans;             //!< a deque: the geometries keep pointers to their span
+  std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
+  std::vector<const HeadShape*> shapes;
+  std::vector<std::shared_ptr<fcl::Convexd>> convexes;  //!< per shape
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> frame_mesh;  //!< null without parts fixed in the frame
+  Vec3 frame_lo = Vec3::Zero(), frame_hi = Vec3::Zero();
+  std::vector<std::vector<Vec3>> rays;    //!< per shape: ray ends in the head frame
+  std::vector<Vec3> probe_rays;           //!< a few of the head's, for edge probes
+  mutable std::atomic<std::size_t> active_layer{kNone};
+  mutable std::mutex activation;
+};
+
+FastCollisionChecker::FastCollisionChecker(const CollisionModel& model) : impl_(std::make_shared<Impl>(model)) {}
+FastCollisionChecker::FastCollisionChecker(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+void FastCollisionChecker::add_layers() { impl_->add_layers(); }
+FastCollisionChecker::FastCollisionChecker(FastCollisionChecker&&) noexcept = default;
+
+FastCollisionChecker FastCollisionChecker::sibling() const { return FastCollisionChecker(impl_); }
+FastCollisionChecker::~FastCollisionChecker() = default;
+
+const CollisionStats& FastCollisionChecker::stats() const { return stats_; }
+
+bool FastCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
+  return impl_->pose_free(stats_, q, tool, order_limit, swept ? 1 : 0);
+}
+
+bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
+  return impl_->pose_free(stats_, pose.axes, pose.tool, pose.waypoint->id, 0);
+}
+
+double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
+  const std::size_t limit = pose.waypoint->id;
+  impl_->activate(limit);
+  const Eigen::Isometry3d to_part = impl_->model.head_to_part(pose.axes, pose.tool);
+  const HeadShape& shape = impl_->model.head();
+  Impl::Window w;
+  impl_->any_within(stats_, to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
+  // FCL tells which beads are in contact, so the costly contact search is skipped for them; the
+  // depth is known bead by bead and the ranking needs no more once it passes the bound.
+  double depth = head_penetration_mm(shape, to_part, {}, w.triangles, stop_above_mm);
+  std::vector<const Bead*> one(1);
+  for (const Bead* b : w.beads) {
+    if (depth > stop_above_mm) break;
+    Impl::Window single;
+    single.beads.push_back(b);
+    if (!impl_->fcl_collides(0, to_part, single)) continue;
+    one[0] = b;
+    depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
+  }
+  if (depth <= stop_above_mm && !impl_->frame_free(stats_, pose.axes, pose.tool, 0)) {
+    std::vector<const std::array<Vec3, 3>*> frame;
+    for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
+    depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame,
+                                                stop_above_mm));
+  }
+  return depth;
+}
+
+bool FastCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {
+  const Impl& m = *impl_;
+  ++stats_.edge_checks;
+  const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
+  const CollisionModel& model = m.model;
+  // Every pose of an interval holds the head within half the bound of the head at its middle pose.
+  const HeadShape& shape = model.head();
+  m.activate(limit);
+  bool whole = true;  // the first interval tested is the whole move
+  const auto interval_test = [&](const AxisConfig& mid, double bound) {
+    const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
+    const bool first = whole;
+    whole = false;
+    // The machine-frame pose is needed only for parts fixed there.
+    const bool frame_ok = !m.frame_mesh || m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm,
+                                                         shape.bounding_radius_mm + 0.5 * bound);
+    if (frame_ok && m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) {
+      if (first) ++stats_.edges_free_early;
+      return CollisionModel::Interval::free;
+    }
+    // The head itself at the middle pose of a long interval: a proven hit settles the edge before
+    // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
+    if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
+    ++stats_.pose_checks;
+    if (m.ray_proves_collision(stats_, model.head(), m.probe_rays, to_part, limit)) {
+      ++stats_.decided_colliding_early;
+      return CollisionModel::Interval::colliding;
+    }
+    return CollisionModel::Interval::unknown;
+  };
+  return model.sweep_free(from.axes, to.axes, to.tool, interval_test, [&](const AxisConfig& q, std::size_t level) {
+    return m.pose_free(stats_, q, to.tool, limit, 1 + level);
+  });
+}
+
+}  // namespace maam

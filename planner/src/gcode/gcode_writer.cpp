@@ -1,0 +1,278 @@
+#include "maam/gcode/gcode_writer.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "maam/error.hpp"
+#include "maam/gcode/gcode_move_writer.hpp"
+#include "maam/machine/feed.hpp"
+
+namespace maam {
+namespace {
+
+void append_int(std::string& out, std::size_t v) {
+  std::array<char, 24> tmp{};
+  auto r = std::to_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  out.append(tmp.data(), r.ptr);
+}
+
+class Writer {
+ public:
+  Writer(std::ostream& out, const MachineProfile& profile)
+      : out_(out),
+        profile_(profile),
+        chain_(profile.chain()),
+        words_(profile, false),
+        tcp_(profile.dialect == Dialect::tcp),
+        g93_(profile.dialect == Dialect::inverse_time),
+        rapid_g0_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::tcp),
+        tiny_segment_mm_(GcodeMoveWriter::value_of(1000, profile.precision_linear)) {
+    buf_.reserve(1 << 20);
+  }
+
+  WriteStats run(const MachineTrajectory& trajectory, const std::vector<std::string>& header) {
+    for (const auto& c : header) line_text("; " + c);
+    for (const auto& g : profile_.start_gcode) line_text(g);
+    line_text("G90");
+    line_text("M83");
+    // Marlin has neither G93 nor G94 and always reads F per minute.
+    if (g93_) line_text("G93");
+    else if (profile_.dialect != Dialect::marlin) line_text("G94");
+    // The floors the feeds were planned with, so the firmware runs them, whatever it held before.
+    if (profile_.dialect == Dialect::marlin) {
+      buf_ += "M205 S";
+      words_.append_number(buf_, GcodeMoveWriter::units(profile_.min_feedrate_mm_s, kFeedDecimals, "feed"), kFeedDecimals);
+      buf_ += " T";
+      words_.append_number(buf_, GcodeMoveWriter::units(profile_.min_travel_feedrate_mm_s, kFeedDecimals, "feed"),
+                           kFeedDecimals);
+      end_line();
+    }
+
+    bool first = true;
+    for (const auto& path : trajectory.paths) {
+      if (path.points.empty()) continue;
+      check_tool(path.tool);
+      if (first || path.layer != layer_) {
+        layer_ = path.layer;
+        buf_ += ";LAYER:";
+        append_int(buf_, path.layer);
+        end_line();
+        if (path.layer < trajectory.layer_names.size() && !trajectory.layer_names[path.layer].empty())
+          line_text(";LAYER_NAME:" + trajectory.layer_names[path.layer]);
+      }
+      if (!first) leave();
+      // The first path selects its tool explicitly: the machine may hold any tool before.
+      if (first || path.tool != tool_) change_tool(path.tool, !first);
+      arrive(path.points.front());
+      print(path);
+      first = false;
+    }
+    if (!first) leave();
+    for (const auto& g : profile_.end_gcode) line_text(g);
+    flush();
+    return stats_;
+  }
+
+ private:
+  Vec3 offset(int tool) const {
+    return profile_.tools.empty() ? Vec3::Zero() : profile_.tools[std::size_t(tool)].offset_mm;
+  }
+
+  void check_tool(int tool) const {
+    const bool ok = profile_.tools.empty() ? tool == 0 : tool >= 0 && std::size_t(tool) < profile_.tools.size();
+    if (!ok)
+      throw InputError("trajectory", "a path uses tool " + std::to_string(tool) + " but the profile defines " +
+                                         std::to_string(profile_.tools.size()) + " tools");
+  }
+
+  WrittenPose written(const AxisConfig& q, const Vec3& tip, int tool) const {
+    return words_.pose(q, tip, offset(tool));
+  }
+
+  WrittenPose written(const TrajectoryPoint& p, int tool) const {
+    return written(p.axes, p.waypoint.position_mm, tool);
+  }
+
+  //! Machine axes `q` as written, the tip taken from FK (travels, where only machine axes matter).
+  WrittenPose written_machine(const AxisConfig& q) const { return words_.pose(q, offset(tool_)); }
+
+  //! Tip path length between two written poses as the dialect's F sees it (tcp only).
+  double feed_tip_length(const WrittenPose& a, const WrittenPose& b) const {
+    return tcp_ ? (b.tip_mm - a.tip_mm).norm() : 0.0;
+  }
+
+  const WrittenPose& cur() const { return words_.current(); }
+
+  std::string e_text(std::int64_t e_units) const {
+    std::string e;
+    words_.append_number(e, e_units, profile_.precision_extrusion);
+    return e;
+  }
+
+  //! Marlin runs feeds below its floor at the floor: the time it takes for the F as written.
+  //! Other dialects take `planned_s` as planned.
+  double marlin_time_s(const WrittenPose& to, double feed, double floor_mm_s, double planned_s) const {
+    if (profile_.dialect != Dialect::marlin) return planned_s;
+    return firmware_time_s(cur().axes, to.axes, 0.0, GcodeMoveWriter::written_feed(feed), profile_, floor_mm_s);
+  }
+
+  void print(const TrajectoryPath& path) {
+    const auto& pts = path.points;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const WrittenPose to = written(pts[i], tool_);
+      const double filament = segment_filament_mm(pts[i - 1].waypoint, pts[i].waypoint, profile_);
+      // Filament of segments too short to write, and rounding remainders, go to the next move.
+      e_carry_mm_ += filament;
+      if (to.same_words(cur())) continue;
+      double length_mm = (pts[i].waypoint.position_mm - pts[i - 1].waypoint.position_mm).norm();
+      // On very short segments the rounding of the written words changes the tip path the firmware
+      // sees by a sizeable fraction: plan with the longer of the two, so neither the tip speed nor
+      // the flow exceeds what the waypoints ask for.
+      if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, (to.tip_mm - cur().tip_mm).norm());
+      const double t = segment_time_s(cur().axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
+      const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
+      const double t_run = marlin_time_s(to, feed, profile_.min_feedrate_mm_s, t);
+      const std::int64_t e_units = GcodeMoveWriter::units(e_carry_mm_, profile_.precision_extrusion, "extrusion");
+      const double e_mm = GcodeMoveWriter::value_of(e_units, profile_.precision_extrusion);
+      e_carry_mm_ -= e_mm;
+      words_.move(buf_, "G1", to, e_text(e_units), feed);
+      end_line();
+      if (e_units > 0) {
+        ++stats_.extruding_segments;
+        stats_.filament_mm += e_mm;
+      }
+      stats_.planned_time_s += t_run;
+    }
+  }
+
+  void travel(const WrittenPose& to) {
+    if (to.same_words(cur())) return;
+    const double tip_mm = (to.tip_mm - cur().tip_mm).norm();
+    const double t = segment_time_s(cur().axes, to.axes, tip_mm, profile_.travel.travel_speed_mm_s, profile_);
+    const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
+    // RS274 controllers (LinuxCNC) run G0 as a rapid at the axis limits whatever F says.
+    const double t_run = rapid_g0_ ? axis_limited_time_s(cur().axes, to.axes, profile_)
+                                   : marlin_time_s(to, feed, profile_.min_travel_feedrate_mm_s, t);
+    // G93 needs F on every move, and a G0 there would be a rapid anyway: travel with G1 and no E.
+    words_.move(buf_, g93_ ? "G1" : "G0", to, {}, feed);
+    end_line();
+    stats_.planned_time_s += t_run;
+  }
+
+  void extrude_only(double e_mm) {
+    const double speed = profile_.travel.retract_speed_mm_s;
+    const std::int64_t e_units = GcodeMoveWriter::units(e_mm, profile_.precision_extrusion, "retraction");
+    if (e_units == 0 || !(speed > 0.0)) return;
+    const double t = std::abs(GcodeMoveWriter::value_of(e_units, profile_.precision_extrusion)) / speed;
+    words_.extrude(buf_, e_text(e_units), g93_ ? 60.0 / t : speed * 60.0);
+    end_line();
+    stats_.planned_time_s += t;
+  }
+
+  //! End of a path: retract, then lift the tip along its nozzle axis.
+  void leave() {
+    if (!retracted_) {
+      extrude_only(-profile_.travel.retract_mm);
+      retracted_ = true;
+    }
+    const ToolPose pose = chain_.forward(cur().axes, offset(tool_));
+    const Vec3 lifted = pose.tip_mm + profile_.travel.lift_mm * pose.axis;
+    AxisConfig q = cur().axes;
+    q.linear_mm = chain_.linear_for(lifted, q.rotary_rad, offset(tool_));
+    travel(written(q, lifted, tool_));
+  }
+
+  void change_tool(int tool, bool counts) {
+    buf_ += 'T';
+    append_int(buf_, std::size_t(tool));
+    // LinuxCNC only prepares the tool on T; M6 changes it.
+    if (profile_.dialect != Dialect::marlin && profile_.dialect != Dialect::rrf_combined) buf_ += " M6";
+    end_line();
+    tool_ = tool;
+    words_.change_tool(offset(tool_));
+    if (counts) ++stats_.tool_changes;
+  }
+
+  //! From wherever the head is (lifted) to `start`: over it at a safe height when the rotaries
+  //! turn far, to the start lifted along its axis, down onto it, unretract.
+  void arrive(const TrajectoryPoint& start) {
+    ++stats_.travels;
+    const WrittenPose target = written(start, tool_);
+    const ToolPose pose = chain_.forward(target.axes, offset(tool_));
+    const Vec3 lifted_tip = pose.tip_mm + profile_.travel.lift_mm * pose.axis;
+    AxisConfig above = target.axes;
+    above.linear_mm = chain_.linear_for(lifted_tip, above.rotary_rad, offset(tool_));
+
+    const double turn_rad = std::max(std::abs(target.axes.rotary_rad[0] - cur().axes.rotary_rad[0]),
+                                     std::abs(target.axes.rotary_rad[1] - cur().axes.rotary_rad[1]));
+    const double safe_z = profile_.travel.safe_z_mm;
+    if (safe_z > 0.0 && turn_rad > profile_.travel.reorient_threshold_rad) {
+      AxisConfig up = cur().axes;
+      up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
+      const double z_up = up.linear_mm.z();
+      travel(written_machine(up));
+      AxisConfig over = above;
+      over.linear_mm.z() = z_up;
+      travel(written_machine(over));
+    }
+    travel(written(above, lifted_tip, tool_));
+    travel(target);
+    if (retracted_) {
+      extrude_only(profile_.travel.retract_mm);
+      retracted_ = false;
+    }
+  }
+
+  void line_text(const std::string& s) {
+    buf_ += s;
+    end_line();
+  }
+
+  void end_line() {
+    buf_ += '\n';
+    ++stats_.lines;
+    if (buf_.size() > (1u << 20) - 256) flush();
+  }
+
+  void flush() {
+    out_.write(buf_.data(), std::streamsize(buf_.size()));
+    buf_.clear();
+  }
+
+  std::ostream& out_;
+  const MachineProfile& profile_;
+  KinematicChain chain_;
+  GcodeMoveWriter words_;                 //!< full form: every word, fixed digits
+  bool tcp_;
+  bool g93_;
+  bool rapid_g0_;
+  double tiny_segment_mm_;  //!< below this, word rounding is a noticeable share of a segment
+  std::string buf_;
+  WriteStats stats_;
+  int tool_ = 0;
+  std::size_t layer_ = 0;
+  bool retracted_ = false;
+  double e_carry_mm_ = 0.0;
+};
+
+}  // namespace
+
+double segment_filament_mm(const Waypoint& a, const Waypoint& b, const MachineProfile& profile) {
+  const double volume_mm3 = profile.extrusion_multiplier / 4.0 * (a.thickness_mm + b.thickness_mm) *
+                            (a.width_mm + b.width_mm) * (b.position_mm - a.position_mm).norm();
+  const double d = profile.filament_diameter_mm;
+  return volume_mm3 / (kPi * d * d / 4.0);
+}
+
+WriteStats write_gcode(std::ostream& out, const MachineTrajectory& trajectory,
+                       const MachineProfile& profile, const std::vector<std::string>& header_comments) {
+  if (!(profile.filament_diameter_mm > 0.0))
+    throw InputError("filament_diameter_mm", "must be positive to turn bead volume into filament length");
+  Writer writer(out, profile);
+  return writer.run(trajectory, header_comments);
+}
+
+}  // namespace maam

@@ -1,0 +1,528 @@
+#include "maam/plan/planner.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include "maam/machine/feed.hpp"
+#include "maam/plan/candidate_graph.hpp"
+#include "maam/plan/lazy_path_search.hpp"
+#include "plan/worker_pool.hpp"
+
+namespace maam {
+
+PlannerSettings PlannerSettings::from_profile(const MachineProfile& profile) {
+  PlannerSettings s;
+  s.singular_angle_rad = profile.singular_angle_rad;
+  s.target_speed_mm_s = profile.target_speed_mm_s;
+  return s;
+}
+
+namespace {
+
+constexpr double kAngleEps = 1e-9;
+
+//! Everything about the machine the planner needs per waypoint, derived once.
+class MachineModel {
+ public:
+  MachineModel(const MachineProfile& profile) : profile_(profile), chain_(profile.chain()) {
+    for (int i = 0; i < 2; ++i) continuous_[std::size_t(i)] = profile.rotary[std::size_t(i)].continuous;
+  }
+
+  const KinematicChain& chain() const { return chain_; }
+  const std::array<bool, 2>& continuous() const { return continuous_; }
+  const MachineProfile& profile() const { return profile_; }
+
+  //! Every in-range representative of the IK solutions of `n` at `p` for `tool`.
+  void candidates(const Vec3& p, const Vec3& n, int tool, double hint_rad, int variant,
+                  CandidateColumn& out) const {
+    constexpr int kMaxTurns = 8;  // representatives of one angle inside a limited range
+    const OrientationSolutions s = chain_.inverse_orientation(n, hint_rad);
+    for (int k = 0; k < s.count; ++k) {
+      std::array<std::array<double, kMaxTurns>, 2> values{};
+      std::array<int, 2> count{0, 0};
+      for (std::size_t a = 0; a < 2; ++a) {
+        const RotaryAxis& axis = profile_.rotary[a];
+        const double v = s.rotary_rad[std::size_t(k)][a];
+        if (axis.continuous) {
+          values[a][0] = v;
+          count[a] = 1;
+          continue;
+        }
+        // Limited axes: every turn of the principal value that lies in the range.
+        const double first = v - 2.0 * kPi * std::ceil((v - axis.min_rad) / (2.0 * kPi) - kAngleEps);
+        for (double x = first; x <= axis.max_rad + kAngleEps && count[a] < kMaxTurns; x += 2.0 * kPi)
+          if (x >= axis.min_rad - kAngleEps) values[a][std::size_t(count[a]++)] = std::clamp(x, axis.min_rad, axis.max_rad);
+      }
+      for (int i0 = 0; i0 < count[0]; ++i0)
+        for (int i1 = 0; i1 < count[1]; ++i1) {
+          const std::array<double, 2> r{values[0][std::size_t(i0)], values[1][std::size_t(i1)]};
+          const Vec3 xyz = chain_.linear_for(p, r, tool_offset(tool));
+          if (!linear_in_range(xyz)) continue;
+          out.push_back({r, xyz, variant});
+        }
+    }
+  }
+
+  bool linear_in_range(const Vec3& xyz) const {
+    for (int i = 0; i < 3; ++i) {
+      const LinearAxis& axis = profile_.linear[std::size_t(i)];
+      if (xyz[i] < axis.min_mm - 1e-9 || xyz[i] > axis.max_mm + 1e-9) return false;
+    }
+    return true;
+  }
+
+  const Vec3& tool_offset(int tool) const { return profile_.tools[std::size_t(tool)].offset_mm; }
+
+  AxisConfig config(const Vec3& p, const std::array<double, 2>& rotary, int tool) const {
+    AxisConfig q;
+    q.rotary_rad = rotary;
+    q.linear_mm = chain_.linear_for(p, rotary, tool_offset(tool));
+    return q;
+  }
+
+  //! Continuous axes take the turn nearest `previous`; limited axes keep their absolute value.
+  std::array<double, 2> unwrap(const std::array<double, 2>& r, const std::array<double, 2>& previous) const {
+    std::array<double, 2> out = r;
+    for (std::size_t a = 0; a < 2; ++a)
+      if (continuous_[a]) out[a] = unwrap_near(r[a], previous[a]);
+    return out;
+  }
+
+ private:
+  const MachineProfile& profile_;
+  KinematicChain chain_;
+  std::array<bool, 2> continuous_{};
+};
+
+//! Poses or sweeps checked per batch of the lazy search: enough to keep the cores busy between
+//! hand-overs, few enough that little is checked past a failure. Fixed, so which checks run does
+//! not depend on the thread count.
+constexpr std::size_t kCheckBatch = 128;
+
+class Planner {
+ public:
+  Planner(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings)
+      : job_(job), model_(profile), settings_(settings), machine_rotary_(settings.start_rotary_rad) {
+    if (settings.validity && !settings.parallel_checkers.empty()) {
+      pool_ = std::make_unique<WorkerPool>(settings.parallel_checkers.size());
+      for_each_ = [this](std::size_t count, const std::function<void(std::size_t)>& body) { pool_->run(count, body); };
+    }
+  }
+
+  PlanResult run() {
+    result_.summary.collision.enabled = settings_.validity != nullptr;
+    result_.trajectory.layer_names.reserve(job_.layers.size());
+    for (const Layer& layer : job_.layers) result_.trajectory.layer_names.push_back(layer.name);
+    for (std::size_t l = 0; l < job_.layers.size(); ++l) {
+      const Layer& layer = job_.layers[l];
+      const int tool = layer.support ? model_.profile().support_tool : 0;
+      for (std::size_t t = 0; t < layer.toolpaths.size(); ++t) {
+        ++result_.summary.toolpaths;
+        plan_toolpath(l, t, layer.toolpaths[t], tool);
+      }
+    }
+    return std::move(result_);
+  }
+
+ private:
+  //! What the planner settled on for one waypoint.
+  struct Choice {
+    CandidateNode node;                   //!< rotary (not yet unwrapped) and linear axes
+    Vec3 orientation = Vec3::UnitZ();     //!< the nozzle axis those rotary values give
+  };
+  using Choices = std::vector<std::optional<Choice>>;
+
+  void plan_toolpath(std::size_t l, std::size_t t, const Toolpath& path, int tool) {
+    const std::size_t n = path.waypoints.size();
+    if (n == 0) return;
+    std::vector<Vec3> orientation(n);
+    for (std::size_t i = 0; i < n; ++i) orientation[i] = path.waypoints[i].orientation.normalized();
+    smooth_orientations(orientation, settings_.smoothing);
+
+    const int sa = model_.chain().singular_axis();
+    for (std::size_t i = 0; i < n; ++i)
+      if (model_.chain().singular_angle(orientation[i]) <= settings_.singular_angle_rad)
+        ++result_.summary.singular_waypoints;
+
+    Choices chosen(n);
+    if (settings_.strategy == Strategy::baseline) {
+      choose_baseline(path, orientation, tool, chosen);
+    } else {
+      const auto runs = process_singular_runs(orientation, model_.chain(), settings_.singular_angle_rad,
+                                              machine_rotary_[std::size_t(sa)]);
+      std::vector<bool> processed(n, false);
+      for (const SingularRun& run : runs) {
+        result_.summary.singular_runs.push_back(
+            {l, path.waypoints[run.first].id, path.waypoints[run.last].id, run.kind});
+        for (std::size_t k = run.first; k <= run.last; ++k) processed[k] = true;
+      }
+      choose_shortest_path(l, path, orientation, processed, tool, chosen);
+    }
+    emit(l, t, path, tool, chosen);
+  }
+
+  //! Shortest path over the IK candidates, per stretch of reachable waypoints.
+  void choose_shortest_path(std::size_t l, const Toolpath& path, const std::vector<Vec3>& orientation,
+                            const std::vector<bool>& processed, int tool, Choices& chosen) {
+    const std::size_t n = path.waypoints.size();
+    const int sa = model_.chain().singular_axis();
+    if (columns_.size() < n) columns_.resize(n);  // reused across toolpaths: no allocation per waypoint
+    if (directions_.size() < n) directions_.resize(n);
+    skipped_.assign(n, false);
+    force_break_.assign(n, false);
+    if (node_free_.size() < n) node_free_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      CandidateColumn& column = columns_[i];
+      column.clear();
+      directions_[i].assign(1, orientation[i]);
+      model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)], 0,
+                        column);
+      node_free_[i].assign(column.size(), -1);
+      result_.summary.nodes += column.size();
+    }
+    // Poses and sweeps are checked lazily, on the paths the search tries: the other IK branch of
+    // a waypoint is rarely looked at. Column offsets shift with each stretch; the search numbers
+    // its columns from the stretch's first.
+    std::size_t first = 0;
+    const NodeFilter node_ok = [&](std::size_t column, std::size_t node) {
+      const std::size_t k = first + column;
+      signed char& known = node_free_[k][node];
+      if (known < 0) known = validity().is_valid(pose(path.waypoints[k], columns_[k][node], tool)) ? 1 : 0;
+      return known == 1;
+    };
+    const EdgeFilter edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
+      const std::size_t k = first + column;
+      const MotionValidator* motion = this->motion();
+      return !motion || motion->check_motion(pose(path.waypoints[k], a, tool), pose(path.waypoints[k + 1], b, tool));
+    };
+    std::array<double, 2> start = machine_rotary_;
+    for (std::size_t i = 0; i < n;) {
+      if (columns_[i].empty()) {
+        if (!skipped_[i])
+          not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
+        ++i;
+        continue;
+      }
+      std::size_t end = i;
+      while (end < n && !columns_[end].empty()) ++end;
+      const std::span<const CandidateColumn> stretch(columns_.data() + i, end - i);
+      first = i;
+      std::vector<int> picks;
+      if (settings_.validity) {
+        LazyPathResult found =
+            lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
+        if (found.no_free_node) {
+          // Every pose of this waypoint collides: its column becomes the free variants (or the
+          // least-penetrating pose, or nothing when skipped), and the stretch is searched again.
+          const std::size_t k = i + *found.no_free_node;
+          resolve_collision(l, path.waypoints[k], processed[k], tool, CandidateColumn(columns_[k]), k);
+          node_free_[k].assign(columns_[k].size(), 1);  // free variants, or the pose settled for
+          continue;
+        }
+        if (found.edges_blocked) {
+          // No chain of free edges: keep every waypoint, take the shortest path over the free
+          // poses, and break the toolpath at each colliding edge (the head reorients off the part
+          // during the travel).
+          ++result_.summary.collision.edge_fallbacks;
+          for (const std::size_t c : found.failing_edges) {
+            force_break_[i + c] = true;
+            ++result_.summary.collision.breaks_for_collision;
+          }
+        }
+        picks = std::move(found.picks);
+      } else {
+        picks = shortest_path(stretch, start, model_.continuous());
+      }
+      for (std::size_t k = i; k < end; ++k) {
+        const CandidateNode& node = stretch[k - i][std::size_t(picks[k - i])];
+        chosen[k] = Choice{node, directions_[k][std::size_t(node.variant)]};
+      }
+      start = chosen[end - 1]->node.rotary_rad;
+      i = end;
+    }
+  }
+
+  //! The waypoint's own orientation collides: draw variants on a spherical cap around it, widen
+  //! the cap while none is free, and fall back to the least-penetrating pose (or skip) when none is.
+  void resolve_collision(std::size_t l, const Waypoint& w, bool processed, int tool, const CandidateColumn& own,
+                         std::size_t i) {
+    const auto& vs = settings_.variants;
+    CollisionSummary& summary = result_.summary.collision;
+    ++summary.waypoints_colliding;
+    CandidateColumn& column = columns_[i];
+    column.clear();
+    std::vector<Vec3>& dirs = directions_[i];
+    const Vec3 n = dirs[0];
+    const int sa = model_.chain().singular_axis();
+    // Least-penetrating candidate so far, the waypoint's own poses included.
+    // Depths are costly and only matter when no variant is free: collected now, ranked at the end.
+    CandidateColumn colliding(own.begin(), own.end());
+    auto consider = [&](const CandidateNode& node) { colliding.push_back(node); };
+    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
+    const Vec3 e2 = n.cross(e1);
+    CandidateColumn drawn;
+    // The free variants of the waypoint before come first: neighbours that share an orientation
+    // keep the edges between them short, and short sweeps stay free where random draws jump.
+    if (i > 0) {
+      for (const CandidateNode& prev : columns_[i - 1]) {
+        if (prev.variant == 0) continue;
+        const Vec3 v = directions_[i - 1][std::size_t(prev.variant)];
+        if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
+          continue;
+        const int variant = int(dirs.size());
+        dirs.push_back(v);
+        drawn.clear();
+        model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, drawn);
+        for (const CandidateNode& node : drawn)
+          if (settings_.validity->is_valid(pose(w, node, tool))) column.push_back(node);
+      }
+    }
+    double beta = processed ? vs.singular_cap_rad : vs.cap_rad;
+    for (int round = 0; round < vs.max_rounds && column.empty(); ++round, beta *= vs.widen) {
+      ++summary.variant_rounds;
+      const double cos_beta = std::cos(std::min(beta, kPi));
+      for (int k = 0; k < vs.count; ++k) {
+        const std::uint64_t h = mix(vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(round) * 131u + std::uint64_t(k)));
+        const double u1 = double(h >> 11) * 0x1.0p-53;
+        const double u2 = double(mix(h) >> 11) * 0x1.0p-53;
+        const double cos_t = 1.0 - u1 * (1.0 - cos_beta);  // uniform in area on the cap
+        const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+        const double phi = 2.0 * kPi * u2;
+        const Vec3 v = (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
+        if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
+        ++summary.variants_drawn;
+        const int variant = int(dirs.size());
+        dirs.push_back(v);
+        drawn.clear();
+        model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, drawn);
+        for (const CandidateNode& node : drawn) {
+          if (settings_.validity->is_valid(pose(w, node, tool))) column.push_back(node);
+          else consider(node);
+        }
+      }
+    }
+    if (!column.empty()) {
+      ++summary.waypoints_freed;
+      return;
+    }
+    double best_depth = std::numeric_limits<double>::infinity();
+    std::optional<CandidateNode> best;
+    // Branch and bound: a candidate is dropped as soon as it is known to go deeper than the best
+    // so far (the waypoint's own poses, first in the list, usually set a low bound).
+    for (const CandidateNode& node : colliding) {
+      const double depth = settings_.validity->penetration_mm(pose(w, node, tool), best_depth);
+      if (depth < best_depth) best_depth = depth, best = node;
+    }
+    summary.unavoidable.push_back({l, w.id, best ? best_depth : 0.0, vs.skip_unavoidable || !best});
+    if (vs.skip_unavoidable || !best) {
+      skipped_[i] = true;
+      not_printed(w, "collision unavoidable: no free orientation variant (skipped as the settings ask)");
+      return;
+    }
+    column.push_back(*best);
+  }
+
+  static std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser: platform-independent draws
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+  }
+
+  //! The checkers of the thread asking: the pool's helpers have their own.
+  const ValidityChecker& validity() const {
+    const std::size_t w = WorkerPool::worker();
+    return w == 0 ? *settings_.validity : *settings_.parallel_checkers[w - 1].first;
+  }
+  const MotionValidator* motion() const {
+    const std::size_t w = WorkerPool::worker();
+    return w == 0 ? settings_.motion : settings_.parallel_checkers[w - 1].second;
+  }
+
+  CandidatePose pose(const Waypoint& w, const CandidateNode& node, int tool) const {
+    AxisConfig q;
+    q.linear_mm = node.linear_mm;
+    q.rotary_rad = node.rotary_rad;
+    return {&w, q, tool};
+  }
+
+  //! The comparison strategy: canonical IK, B and C held inside singular regions.
+  void choose_baseline(const Toolpath& path, const std::vector<Vec3>& orientation, int tool, Choices& chosen) {
+    const std::size_t n = path.waypoints.size();
+    const KinematicChain& chain = model_.chain();
+    const int sa = chain.singular_axis();
+    std::vector<bool> singular(n);
+    std::optional<std::size_t> first_regular;
+    for (std::size_t i = 0; i < n; ++i) {
+      singular[i] = chain.singular_angle(orientation[i]) <= settings_.singular_angle_rad;
+      if (!singular[i] && !first_regular) first_regular = i;
+    }
+    std::array<double, 2> previous = machine_rotary_;
+    if (first_regular)
+      previous = model_.unwrap(canonical_solution(chain, orientation[*first_regular], previous[std::size_t(sa)]),
+                               previous);
+    CandidateColumn column;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<double, 2> r = previous;  // held inside singular regions
+      if (!singular[i]) r = model_.unwrap(canonical_solution(chain, orientation[i], previous[std::size_t(sa)]), previous);
+      const Vec3 held = chain.orientation(r);
+      column.clear();
+      model_.candidates(path.waypoints[i].position_mm, held, tool, r[std::size_t(sa)], 0, column);
+      // Keep the held/canonical solution when it is in range, else any in-range one.
+      const CandidateNode* pick = nullptr;
+      for (const CandidateNode& node : column)
+        if (rotary_distance(node.rotary_rad, r, model_.continuous()) < 1e-9) pick = &node;
+      if (!pick && !column.empty()) pick = &column.front();
+      if (!pick) {
+        not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
+        continue;
+      }
+      chosen[i] = Choice{*pick, held};
+      previous = model_.unwrap(pick->rotary_rad, previous);
+    }
+  }
+
+  //! Turns the chosen configurations into trajectory paths, breaking where the axes cannot keep the
+  //! tip inside the speed band (singularity-aware) or at large orientation jumps (baseline).
+  void emit(std::size_t l, std::size_t t, const Toolpath& path, int tool, const Choices& chosen) {
+    const MachineProfile& profile = model_.profile();
+    const double v_target = settings_.target_speed_mm_s;
+    const double v_break = profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin);
+    TrajectoryPath* current = nullptr;
+    auto start_path = [&](bool after_break) {
+      result_.trajectory.paths.push_back({l, t, tool, after_break, {}});
+      current = &result_.trajectory.paths.back();
+    };
+    auto push = [&](const Waypoint& w, const AxisConfig& q, const Vec3& n) {
+      TrajectoryPoint point;
+      point.waypoint = w;
+      point.waypoint.orientation = n;
+      point.axes = q;
+      current->points.push_back(point);
+      machine_rotary_ = q.rotary_rad;
+    };
+
+    for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
+      if (!chosen[i]) {
+        current = nullptr;  // the next reachable waypoint starts a new path after a travel
+        continue;
+      }
+      const Waypoint& w = path.waypoints[i];
+      const Choice& c = *chosen[i];
+      AxisConfig q;
+      q.linear_mm = c.node.linear_mm;
+      if (!current) {
+        q.rotary_rad = model_.unwrap(c.node.rotary_rad, machine_rotary_);
+        start_path(false);
+        current->points.reserve(path.waypoints.size() - i);
+        push(w, q, c.orientation);
+        ++result_.summary.waypoints_planned;
+        continue;
+      }
+      const TrajectoryPoint prev = current->points.back();  // copied: a break appends a new path
+      q.rotary_rad = model_.unwrap(c.node.rotary_rad, prev.axes.rotary_rad);
+      const double length = (w.position_mm - prev.waypoint.position_mm).norm();
+      const double time = segment_time_s(prev.axes, q, length, v_target, profile);
+      const double speed = time > 0.0 ? length / time : v_target;
+      bool needs_break = false;
+      if (settings_.strategy == Strategy::baseline) {
+        const double turn = std::acos(std::clamp(prev.waypoint.orientation.dot(c.orientation), -1.0, 1.0));
+        needs_break = turn > settings_.baseline_break_angle_rad;
+      } else {
+        needs_break = speed < v_break;
+      }
+      const bool forced = i < force_break_.size() && force_break_[i];
+      if (needs_break || forced) {
+        result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
+        // A break for a collision resumes in the arrival's rotary pose, so the segment is printed
+        // without turning; when that pose or its sweep collides, the nearest free candidate of
+        // the two waypoints' columns takes its place (the segment then turns a little), and only
+        // when none is free the collision is printed and counted.
+        std::array<double, 2> r_resume = forced ? q.rotary_rad : resume_rotary(prev, q, length, tool);
+        if (forced && settings_.validity) {
+          auto free_resume = [&](const std::array<double, 2>& rotary) {
+            AxisConfig r;
+            r.rotary_rad = rotary;
+            r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, rotary, model_.tool_offset(tool));
+            if (!model_.linear_in_range(r.linear_mm)) return false;
+            return settings_.validity->is_valid({&prev.waypoint, r, tool}) &&
+                   (!settings_.motion || settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool}));
+          };
+          if (!free_resume(r_resume)) {
+            std::vector<std::array<double, 2>> options;
+            for (const std::size_t k : {i, i - 1})
+              if (k < columns_.size())
+                for (const CandidateNode& node : columns_[k]) options.push_back(model_.unwrap(node.rotary_rad, q.rotary_rad));
+            std::stable_sort(options.begin(), options.end(), [&](const auto& x, const auto& y) {
+              return rotary_distance(x, q.rotary_rad, model_.continuous()) < rotary_distance(y, q.rotary_rad, model_.continuous());
+            });
+            const auto found = std::find_if(options.begin(), options.end(), free_resume);
+            if (found != options.end()) {
+              r_resume = *found;
+              ++result_.summary.collision.resumes_moved;
+            } else {
+              ++result_.summary.collision.colliding_edges_printed;
+            }
+          }
+        }
+        AxisConfig resume;
+        resume.rotary_rad = r_resume;
+        resume.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
+        start_path(true);
+        current->points.reserve(path.waypoints.size() - i + 1);
+        push(path.waypoints[i - 1], resume, model_.chain().orientation(r_resume));
+      }
+      push(w, q, c.orientation);
+      ++result_.summary.waypoints_planned;
+    }
+  }
+
+  //! Where the rotary axes restart after a break at `prev`: as close to the arrival as lets the
+  //! segment to `next` run at the target speed, or at `next`'s values when even that is too slow.
+  std::array<double, 2> resume_rotary(const TrajectoryPoint& prev, const AxisConfig& next, double length,
+                                      int tool) const {
+    const MachineProfile& profile = model_.profile();
+    const double budget_s = length / settings_.target_speed_mm_s;
+    std::array<double, 2> r = next.rotary_rad;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const double allowed = profile.rotary[a].max_speed_rad_s * budget_s;
+      const double delta = next.rotary_rad[a] - prev.axes.rotary_rad[a];
+      r[a] = next.rotary_rad[a] - std::clamp(delta, -allowed, allowed);
+    }
+    const AxisConfig q = model_.config(prev.waypoint.position_mm, r, tool);
+    const double time = segment_time_s(q, next, length, settings_.target_speed_mm_s, profile);
+    if (time > 0.0 && length / time < profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin))
+      return next.rotary_rad;
+    return r;
+  }
+
+  void not_printed(const Waypoint& w, const std::string& reason) {
+    result_.summary.not_printed.push_back({std::string(), w.source_line, w.id, reason});
+  }
+
+  const PrintJob& job_;
+  MachineModel model_;
+  PlannerSettings settings_;
+  PlanResult result_;
+  std::array<double, 2> machine_rotary_;
+  std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
+  std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
+  std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision
+  std::vector<bool> force_break_;         //!< the edge into this waypoint collides: break before it
+  //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,
+  //! not bools: the checks may fill them from several threads.
+  std::vector<std::vector<signed char>> node_free_;
+  std::unique_ptr<WorkerPool> pool_;  //!< null without parallel checkers
+  ForEach for_each_;
+};
+
+}  // namespace
+
+PlanResult plan(const PrintJob& job, const MachineProfile& profile, const PlannerSettings& settings) {
+  return Planner(job, profile, settings).run();
+}
+
+}  // namespace maam

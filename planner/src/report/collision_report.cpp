@@ -1,0 +1,40 @@
+#include "report/collision_report.hpp"
+
+namespace maam {
+
+nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSummary& cs,
+                                      const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
+                                      const std::string& note) {
+  const std::size_t poses = c.pose_checks;
+  const std::size_t early = c.decided_free_early + c.decided_colliding_early;
+  return {{"enabled", true},
+          {"method", "Embree distance query (freedom) and rays (collision) first, FCL exact on the local window"},
+          {"head", {{"hull_vertices", facts.head_hull_vertices},
+                    {"tip_clearance_mm", facts.tip_clearance_mm},
+                    {"bounding_radius_mm", facts.head_bounding_radius_mm}}},
+          {"beads", facts.beads},
+          {"platform_triangles", facts.platform_triangles},
+          {"sweep_inflation_mm", facts.sweep_inflation_mm},
+          {"pose_checks", poses},
+          {"edge_checks", c.edge_checks},
+          {"edges_free_early", c.edges_free_early},
+          {"rays_cast", c.rays_cast},
+          {"point_queries", c.point_queries},
+          {"poses_free_early", c.decided_free_early},
+          {"poses_colliding_early", c.decided_colliding_early},
+          {"poses_decided_early_share", poses ? double(early) / double(poses) : 1.0},
+          {"poses_passed_to_fcl", c.passed_exact},
+          {"poses_confirmed_colliding_by_fcl", c.confirmed_colliding},
+          {"waypoints_needing_variants", cs.waypoints_colliding},
+          {"waypoints_freed_by_variants", cs.waypoints_freed},
+          {"variants_drawn", cs.variants_drawn},
+          {"unavoidable", cs.unavoidable.size()},
+          {"unavoidable_list", std::move(unavoidable_list)},
+          {"edge_fallbacks", cs.edge_fallbacks},
+          {"breaks_for_collision", cs.breaks_for_collision},
+          {"resumes_moved", cs.resumes_moved},
+          {"colliding_edges_printed", cs.colliding_edges_printed},
+          {"note", note}};
+}
+
+}  // namespace maam

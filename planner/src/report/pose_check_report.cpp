@@ -1,0 +1,22 @@
+#include "report/pose_check_report.hpp"
+
+#include "maam/report/pose_check.hpp"
+
+namespace maam {
+
+void add_pose_check(nlohmann::ordered_json& report, std::string_view gcode, const MachineTrajectory& trajectory,
+                    const MachineProfile& profile) {
+  constexpr double kLimitUm = 2.0, kLimitDeg = 0.01;  // what a written pose may be off by
+  const PoseCheck c = check_written_poses(gcode, trajectory, profile);
+  const double position_um = c.max_position_error_mm * 1000.0;
+  report["pose_check"] = {
+      {"note", "the written G-code re-read with this machine's FK, against every planned waypoint"},
+      {"waypoints", c.waypoints},
+      {"matched", c.matched},
+      {"max_position_error_um", position_um},
+      {"max_orientation_error_deg", c.max_orientation_error_deg},
+      {"limits", {{"position_um", kLimitUm}, {"orientation_deg", kLimitDeg}}},
+      {"within_limits", c.matched == c.waypoints && position_um <= kLimitUm && c.max_orientation_error_deg <= kLimitDeg}};
+}
+
+}  // namespace maam

@@ -1,0 +1,102 @@
+// The pipeline for a tool-vector G-code file (maam-plan --input FILE.gcode): the whole file as
+// one chunk through the converter the plugin runs, then the report.
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "maam/error.hpp"
+#include "maam/pipeline.hpp"
+#include "maam/version.hpp"
+#include "report/collision_report.hpp"
+
+namespace maam {
+
+PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
+  const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
+  const MachineProfile profile = load_machine_profile(profile_file);
+  PlannerSettings settings = planner_settings(options, profile);
+  if (options.baseline_output) settings.strategy = Strategy::baseline;
+  settings.variants.skip_unavoidable = options.skip_unavoidable_collisions;
+  std::ifstream in(options.input, std::ios::binary);
+  if (!in) throw InputError(options.input.string(), "cannot open the G-code file; check the path");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // As for a waypoint folder: collision checking serves the planned strategy, not the baseline.
+  std::optional<CollisionMeshes> meshes;
+  if (options.collision && !options.baseline_output) meshes = load_collision_meshes(profile);
+  ToolpathGcodeRun run = convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes));
+  PipelineResult result;
+  result.gcode = std::move(run.gcode);
+  result.report_json = std::move(run.report_json);
+  result.waypoints_read = run.report.waypoints;
+  result.summary.toolpaths = run.report.toolpaths;
+  result.summary.waypoints_planned = run.report.waypoints;
+  result.summary.breaks = run.report.break_list;
+  result.summary.collision = run.report.collision_summary;
+  std::istringstream again(result.gcode);
+  try {
+    result.executed = execute_gcode(again, profile);
+  } catch (const InputError&) {
+    // pass-through lines the re-reader does not model (G91 end code): the report says so
+  }
+  return result;
+}
+
+ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
+                                             const PlannerSettings& settings, const std::string& source_name,
+                                             std::optional<CollisionMeshes> collision) {
+  ToolpathGcodeConverter converter(profile, settings, std::move(collision));
+  ToolpathGcodeRun run;
+  run.gcode = converter.convert(text);
+  run.report = converter.report();
+  using json = nlohmann::ordered_json;
+  json notes = json::array();
+  for (const ConverterNote& n : run.report.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
+  json executed;
+  try {
+    std::istringstream in(run.gcode);
+    const ExecutionStats e = execute_gcode(in, profile);
+    executed = {{"extruding_segments", e.extruding_segments},
+                {"below_band", e.below_band},
+                {"above_band", e.above_band},
+                {"out_of_band_share", e.out_of_band_share()},
+                {"print_time_s", e.print_time_s},
+                {"filament_mm", e.filament_mm}};
+  } catch (const InputError& e) {
+    executed = {{"error", std::string("the output cannot be re-read: ") + e.what()}};
+  }
+  json report;
+  report["program"] = {{"name", "maam-plan"}, {"version", version()}};
+  report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", run.report.lines}};
+  report["machine"] = {{"name", profile.name}, {"dialect", to_string(profile.dialect)}};
+  report["settings"] = {{"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
+                        {"target_speed_mm_s", settings.target_speed_mm_s}};
+  if (run.report.collision) {
+    const ConverterReport& r = run.report;
+    json unavoidable = json::array();
+    for (const CollisionRecord& u : r.collision_summary.unavoidable)
+      unavoidable.push_back({{"layer", u.layer}, {"line", u.waypoint_id}, {"penetration_mm", u.penetration_mm},
+                             {"skipped", u.skipped}});
+    const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
+                                    r.beads, r.platform_triangles, r.sweep_inflation_mm};
+    report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),
+                                         "each unit is checked against the platform and every bead printed before it");
+  } else {
+    report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
+  }
+  report["units"] = run.report.units;
+  report["toolpaths"] = run.report.toolpaths;
+  report["waypoints"] = run.report.waypoints;
+  report["segments"] = {{"printed", run.report.printed_segments}, {"not_printed", run.report.skipped_segments}};
+  report["breaks"] = run.report.breaks;
+  report["singular_waypoints"] = run.report.singular_waypoints;
+  report["travels"] = run.report.travels;
+  report["notes"] = notes;
+  report["executed"] = executed;
+  report["timings_s"] = {{"collision_setup", run.report.collision_setup_s}, {"plan", run.report.plan_s}};
+  run.report_json = report.dump(2);
+  return run;
+}
+
+}  // namespace maam
