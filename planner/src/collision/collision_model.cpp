@@ -124,8 +124,7 @@ std::optional<std::size_t> CollisionModel::level_for(double inflation_mm) const 
 
 AxisConfig CollisionModel::unwrap_to(const AxisConfig& from, const AxisConfig& to) const {
   AxisConfig out = to;
-  for (std::size_t a = 0; a < 2; ++a)
-    if (profile_.rotary[a].continuous) out.rotary_rad[a] = unwrap_near(to.rotary_rad[a], from.rotary_rad[a]);
+  out.rotary_rad = unwrap_rotary(to.rotary_rad, from.rotary_rad, {profile_.rotary[0].continuous, profile_.rotary[1].continuous});
   return out;
 }
 

@@ -85,10 +85,7 @@ class MachineModel {
 
   //! Continuous axes take the turn nearest `previous`; limited axes keep their absolute value.
   std::array<double, 2> unwrap(const std::array<double, 2>& r, const std::array<double, 2>& previous) const {
-    std::array<double, 2> out = r;
-    for (std::size_t a = 0; a < 2; ++a)
-      if (continuous_[a]) out[a] = unwrap_near(r[a], previous[a]);
-    return out;
+    return unwrap_rotary(r, previous, continuous_);
   }
 
  private:
@@ -168,6 +165,38 @@ class Planner {
   void choose_shortest_path(std::size_t l, const Toolpath& path, const std::vector<Vec3>& orientation,
                             const std::vector<bool>& processed, int tool, Choices& chosen) {
     const std::size_t n = path.waypoints.size();
+    fill_columns(path, orientation, tool);
+    std::array<double, 2> start = machine_rotary_;
+    for (std::size_t i = 0; i < n;) {
+      if (columns_[i].empty()) {
+        if (!skipped_[i])
+          not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
+        ++i;
+        continue;
+      }
+      std::size_t end = i;
+      while (end < n && !columns_[end].empty()) ++end;
+      const std::span<const CandidateColumn> stretch(columns_.data() + i, end - i);
+      std::vector<int> picks;
+      if (settings_.validity) {
+        std::optional<std::vector<int>> found = checked_stretch_path(l, path, processed, tool, i, stretch, start);
+        if (!found) continue;  // a column changed: the stretch is searched again
+        picks = std::move(*found);
+      } else {
+        picks = shortest_path(stretch, start, model_.continuous());
+      }
+      for (std::size_t k = i; k < end; ++k) {
+        const CandidateNode& node = stretch[k - i][std::size_t(picks[k - i])];
+        chosen[k] = Choice{node, directions_[k][std::size_t(node.variant)]};
+      }
+      start = chosen[end - 1]->node.rotary_rad;
+      i = end;
+    }
+  }
+
+  //! Every waypoint's IK candidates for its own orientation, in the scratch columns.
+  void fill_columns(const Toolpath& path, const std::vector<Vec3>& orientation, int tool) {
+    const std::size_t n = path.waypoints.size();
     const int sa = model_.chain().singular_axis();
     if (columns_.size() < n) columns_.resize(n);  // reused across toolpaths: no allocation per waypoint
     if (directions_.size() < n) directions_.resize(n);
@@ -183,10 +212,17 @@ class Planner {
       node_free_[i].assign(column.size(), -1);
       result_.summary.nodes += column.size();
     }
-    // Poses and sweeps are checked lazily, on the paths the search tries: the other IK branch of
-    // a waypoint is rarely looked at. Column offsets shift with each stretch; the search numbers
-    // its columns from the stretch's first.
-    std::size_t first = 0;
+  }
+
+  //! The shortest collision-free path over the stretch of columns starting at waypoint `first`.
+  //! Poses and sweeps are checked lazily, on the paths the search tries: the other IK branch of a
+  //! waypoint is rarely looked at. Empty when a waypoint had no free pose and its column was
+  //! replaced by orientation variants (or emptied): the caller searches again.
+  std::optional<std::vector<int>> checked_stretch_path(std::size_t l, const Toolpath& path,
+                                                       const std::vector<bool>& processed, int tool, std::size_t first,
+                                                       std::span<const CandidateColumn> stretch,
+                                                       const std::array<double, 2>& start) {
+    // The search numbers its columns from the stretch's first.
     const NodeFilter node_ok = [&](std::size_t column, std::size_t node) {
       const std::size_t k = first + column;
       signed char& known = node_free_[k][node];
@@ -198,90 +234,70 @@ class Planner {
       const MotionValidator* motion = this->motion();
       return !motion || motion->check_motion(pose(path.waypoints[k], a, tool), pose(path.waypoints[k + 1], b, tool));
     };
-    std::array<double, 2> start = machine_rotary_;
-    for (std::size_t i = 0; i < n;) {
-      if (columns_[i].empty()) {
-        if (!skipped_[i])
-          not_printed(path.waypoints[i], "unreachable: no IK solution of its orientation lies within the axis ranges");
-        ++i;
-        continue;
-      }
-      std::size_t end = i;
-      while (end < n && !columns_[end].empty()) ++end;
-      const std::span<const CandidateColumn> stretch(columns_.data() + i, end - i);
-      first = i;
-      std::vector<int> picks;
-      if (settings_.validity) {
-        LazyPathResult found =
-            lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
-        if (found.no_free_node) {
-          // Every pose of this waypoint collides: its column becomes the free variants (or the
-          // least-penetrating pose, or nothing when skipped), and the stretch is searched again.
-          const std::size_t k = i + *found.no_free_node;
-          resolve_collision(l, path.waypoints[k], processed[k], tool, CandidateColumn(columns_[k]), k);
-          node_free_[k].assign(columns_[k].size(), 1);  // free variants, or the pose settled for
-          continue;
-        }
-        if (found.edges_blocked) {
-          // No chain of free edges: keep every waypoint, take the shortest path over the free
-          // poses, and break the toolpath at each colliding edge (the head reorients off the part
-          // during the travel).
-          ++result_.summary.collision.edge_fallbacks;
-          for (const std::size_t c : found.failing_edges) {
-            force_break_[i + c] = true;
-            ++result_.summary.collision.breaks_for_collision;
-          }
-        }
-        picks = std::move(found.picks);
-      } else {
-        picks = shortest_path(stretch, start, model_.continuous());
-      }
-      for (std::size_t k = i; k < end; ++k) {
-        const CandidateNode& node = stretch[k - i][std::size_t(picks[k - i])];
-        chosen[k] = Choice{node, directions_[k][std::size_t(node.variant)]};
-      }
-      start = chosen[end - 1]->node.rotary_rad;
-      i = end;
+    LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
+    if (found.no_free_node) {
+      // Every pose of this waypoint collides: its column becomes the free variants (or the
+      // least-penetrating pose, or nothing when skipped).
+      const std::size_t k = first + *found.no_free_node;
+      resolve_collision(l, path.waypoints[k], processed[k], tool, CandidateColumn(columns_[k]), k);
+      node_free_[k].assign(columns_[k].size(), 1);  // free variants, or the pose settled for
+      return std::nullopt;
     }
+    if (found.edges_blocked) {
+      // No chain of free edges: keep every waypoint, take the shortest path over the free
+      // poses, and break the toolpath at each colliding edge (the head reorients off the part
+      // during the travel).
+      ++result_.summary.collision.edge_fallbacks;
+      for (const std::size_t c : found.failing_edges) {
+        force_break_[first + c] = true;
+        ++result_.summary.collision.breaks_for_collision;
+      }
+    }
+    return std::move(found.picks);
   }
 
   //! The waypoint's own orientation collides: draw variants on a spherical cap around it, widen
   //! the cap while none is free, and fall back to the least-penetrating pose (or skip) when none is.
   void resolve_collision(std::size_t l, const Waypoint& w, bool processed, int tool, const CandidateColumn& own,
                          std::size_t i) {
-    const auto& vs = settings_.variants;
     CollisionSummary& summary = result_.summary.collision;
     ++summary.waypoints_colliding;
-    CandidateColumn& column = columns_[i];
-    column.clear();
-    std::vector<Vec3>& dirs = directions_[i];
-    const Vec3 n = dirs[0];
-    const int sa = model_.chain().singular_axis();
-    // Least-penetrating candidate so far, the waypoint's own poses included.
-    // Depths are costly and only matter when no variant is free: collected now, ranked at the end.
+    columns_[i].clear();
+    // Depths are costly and only matter when no variant is free: the colliding candidates are
+    // collected now (the waypoint's own poses first) and ranked at the end.
     CandidateColumn colliding(own.begin(), own.end());
-    auto consider = [&](const CandidateNode& node) { colliding.push_back(node); };
+    if (i > 0) try_neighbour_variants(w, tool, i);
+    draw_cap_variants(w, processed, tool, i, colliding);
+    if (!columns_[i].empty()) {
+      ++summary.waypoints_freed;
+      return;
+    }
+    settle_unavoidable(l, w, tool, i, colliding);
+  }
+
+  //! The free variants of the waypoint before come first: neighbours that share an orientation
+  //! keep the edges between them short, and short sweeps stay free where random draws jump.
+  void try_neighbour_variants(const Waypoint& w, int tool, std::size_t i) {
+    std::vector<Vec3>& dirs = directions_[i];
+    for (const CandidateNode& prev : columns_[i - 1]) {
+      if (prev.variant == 0) continue;
+      const Vec3 v = directions_[i - 1][std::size_t(prev.variant)];
+      if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
+        continue;
+      add_variant(w, v, tool, i, nullptr);
+    }
+  }
+
+  //! Rounds of random directions on a cap around the waypoint's orientation, the cap widening each
+  //! round, until one round yields a free pose (or the rounds run out).
+  void draw_cap_variants(const Waypoint& w, bool processed, int tool, std::size_t i, CandidateColumn& colliding) {
+    const auto& vs = settings_.variants;
+    CollisionSummary& summary = result_.summary.collision;
+    const Vec3 n = directions_[i][0];
     const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
     const Vec3 e2 = n.cross(e1);
-    CandidateColumn drawn;
-    // The free variants of the waypoint before come first: neighbours that share an orientation
-    // keep the edges between them short, and short sweeps stay free where random draws jump.
-    if (i > 0) {
-      for (const CandidateNode& prev : columns_[i - 1]) {
-        if (prev.variant == 0) continue;
-        const Vec3 v = directions_[i - 1][std::size_t(prev.variant)];
-        if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
-          continue;
-        const int variant = int(dirs.size());
-        dirs.push_back(v);
-        drawn.clear();
-        model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, drawn);
-        for (const CandidateNode& node : drawn)
-          if (settings_.validity->is_valid(pose(w, node, tool))) column.push_back(node);
-      }
-    }
     double beta = processed ? vs.singular_cap_rad : vs.cap_rad;
-    for (int round = 0; round < vs.max_rounds && column.empty(); ++round, beta *= vs.widen) {
+    for (int round = 0; round < vs.max_rounds && columns_[i].empty(); ++round, beta *= vs.widen) {
       ++summary.variant_rounds;
       const double cos_beta = std::cos(std::min(beta, kPi));
       for (int k = 0; k < vs.count; ++k) {
@@ -294,20 +310,30 @@ class Planner {
         const Vec3 v = (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
         if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
         ++summary.variants_drawn;
-        const int variant = int(dirs.size());
-        dirs.push_back(v);
-        drawn.clear();
-        model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, drawn);
-        for (const CandidateNode& node : drawn) {
-          if (settings_.validity->is_valid(pose(w, node, tool))) column.push_back(node);
-          else consider(node);
-        }
+        add_variant(w, v, tool, i, &colliding);
       }
     }
-    if (!column.empty()) {
-      ++summary.waypoints_freed;
-      return;
+  }
+
+  //! Direction `v` becomes variant number dirs.size() of waypoint i: its free IK candidates join
+  //! the column, the colliding ones `colliding` (when given).
+  void add_variant(const Waypoint& w, const Vec3& v, int tool, std::size_t i, CandidateColumn* colliding) {
+    std::vector<Vec3>& dirs = directions_[i];
+    const int sa = model_.chain().singular_axis();
+    const int variant = int(dirs.size());
+    dirs.push_back(v);
+    variant_scratch_.clear();
+    model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, variant_scratch_);
+    for (const CandidateNode& node : variant_scratch_) {
+      if (settings_.validity->is_valid(pose(w, node, tool))) columns_[i].push_back(node);
+      else if (colliding) colliding->push_back(node);
     }
+  }
+
+  //! No variant is free: the least-penetrating candidate is printed, or the waypoint is left out
+  //! when the settings ask; either way it is reported.
+  void settle_unavoidable(std::size_t l, const Waypoint& w, int tool, std::size_t i, const CandidateColumn& colliding) {
+    const auto& vs = settings_.variants;
     double best_depth = std::numeric_limits<double>::infinity();
     std::optional<CandidateNode> best;
     // Branch and bound: a candidate is dropped as soon as it is known to go deeper than the best
@@ -316,13 +342,13 @@ class Planner {
       const double depth = settings_.validity->penetration_mm(pose(w, node, tool), best_depth);
       if (depth < best_depth) best_depth = depth, best = node;
     }
-    summary.unavoidable.push_back({l, w.id, best ? best_depth : 0.0, vs.skip_unavoidable || !best});
+    result_.summary.collision.unavoidable.push_back({l, w.id, best ? best_depth : 0.0, vs.skip_unavoidable || !best});
     if (vs.skip_unavoidable || !best) {
       skipped_[i] = true;
       not_printed(w, "collision unavoidable: no free orientation variant (skipped as the settings ask)");
       return;
     }
-    column.push_back(*best);
+    columns_[i].push_back(*best);
   }
 
   static std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser: platform-independent draws
@@ -386,25 +412,12 @@ class Planner {
   }
 
   //! Turns the chosen configurations into trajectory paths, breaking where the axes cannot keep the
-  //! tip inside the speed band (singularity-aware) or at large orientation jumps (baseline).
+  //! tip inside the speed band (singularity-aware), at large orientation jumps (baseline), or where
+  //! the search found the edge colliding (a forced break).
   void emit(std::size_t l, std::size_t t, const Toolpath& path, int tool, const Choices& chosen) {
     const MachineProfile& profile = model_.profile();
     const double v_target = settings_.target_speed_mm_s;
-    const double v_break = profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin);
     TrajectoryPath* current = nullptr;
-    auto start_path = [&](bool after_break) {
-      result_.trajectory.paths.push_back({l, t, tool, after_break, {}});
-      current = &result_.trajectory.paths.back();
-    };
-    auto push = [&](const Waypoint& w, const AxisConfig& q, const Vec3& n) {
-      TrajectoryPoint point;
-      point.waypoint = w;
-      point.waypoint.orientation = n;
-      point.axes = q;
-      current->points.push_back(point);
-      machine_rotary_ = q.rotary_rad;
-    };
-
     for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
       if (!chosen[i]) {
         current = nullptr;  // the next reachable waypoint starts a new path after a travel
@@ -416,9 +429,8 @@ class Planner {
       q.linear_mm = c.node.linear_mm;
       if (!current) {
         q.rotary_rad = model_.unwrap(c.node.rotary_rad, machine_rotary_);
-        start_path(false);
-        current->points.reserve(path.waypoints.size() - i);
-        push(w, q, c.orientation);
+        current = &start_path(l, t, tool, false, path.waypoints.size() - i);
+        push(*current, w, q, c.orientation);
         ++result_.summary.waypoints_planned;
         continue;
       }
@@ -427,57 +439,78 @@ class Planner {
       const double length = (w.position_mm - prev.waypoint.position_mm).norm();
       const double time = segment_time_s(prev.axes, q, length, v_target, profile);
       const double speed = time > 0.0 ? length / time : v_target;
-      bool needs_break = false;
-      if (settings_.strategy == Strategy::baseline) {
-        const double turn = std::acos(std::clamp(prev.waypoint.orientation.dot(c.orientation), -1.0, 1.0));
-        needs_break = turn > settings_.baseline_break_angle_rad;
-      } else {
-        needs_break = speed < v_break;
-      }
       const bool forced = i < force_break_.size() && force_break_[i];
-      if (needs_break || forced) {
+      if (forced || needs_break(prev, c, speed)) {
         result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
-        // A break for a collision resumes in the arrival's rotary pose, so the segment is printed
-        // without turning; when that pose or its sweep collides, the nearest free candidate of
-        // the two waypoints' columns takes its place (the segment then turns a little), and only
-        // when none is free the collision is printed and counted.
-        std::array<double, 2> r_resume = forced ? q.rotary_rad : resume_rotary(prev, q, length, tool);
-        if (forced && settings_.validity) {
-          auto free_resume = [&](const std::array<double, 2>& rotary) {
-            AxisConfig r;
-            r.rotary_rad = rotary;
-            r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, rotary, model_.tool_offset(tool));
-            if (!model_.linear_in_range(r.linear_mm)) return false;
-            return settings_.validity->is_valid({&prev.waypoint, r, tool}) &&
-                   (!settings_.motion || settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool}));
-          };
-          if (!free_resume(r_resume)) {
-            std::vector<std::array<double, 2>> options;
-            for (const std::size_t k : {i, i - 1})
-              if (k < columns_.size())
-                for (const CandidateNode& node : columns_[k]) options.push_back(model_.unwrap(node.rotary_rad, q.rotary_rad));
-            std::stable_sort(options.begin(), options.end(), [&](const auto& x, const auto& y) {
-              return rotary_distance(x, q.rotary_rad, model_.continuous()) < rotary_distance(y, q.rotary_rad, model_.continuous());
-            });
-            const auto found = std::find_if(options.begin(), options.end(), free_resume);
-            if (found != options.end()) {
-              r_resume = *found;
-              ++result_.summary.collision.resumes_moved;
-            } else {
-              ++result_.summary.collision.colliding_edges_printed;
-            }
-          }
-        }
+        const std::array<double, 2> r_resume =
+            forced ? collision_break_resume(prev, w, q, i, tool) : resume_rotary(prev, q, length, tool);
         AxisConfig resume;
         resume.rotary_rad = r_resume;
         resume.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
-        start_path(true);
-        current->points.reserve(path.waypoints.size() - i + 1);
-        push(path.waypoints[i - 1], resume, model_.chain().orientation(r_resume));
+        current = &start_path(l, t, tool, true, path.waypoints.size() - i + 1);
+        push(*current, path.waypoints[i - 1], resume, model_.chain().orientation(r_resume));
       }
-      push(w, q, c.orientation);
+      push(*current, w, q, c.orientation);
       ++result_.summary.waypoints_planned;
     }
+  }
+
+  TrajectoryPath& start_path(std::size_t l, std::size_t t, int tool, bool after_break, std::size_t points) {
+    TrajectoryPath& path = result_.trajectory.paths.emplace_back(TrajectoryPath{l, t, tool, after_break, {}});
+    path.points.reserve(points);
+    return path;
+  }
+
+  void push(TrajectoryPath& path, const Waypoint& w, const AxisConfig& q, const Vec3& n) {
+    TrajectoryPoint point;
+    point.waypoint = w;
+    point.waypoint.orientation = n;
+    point.axes = q;
+    path.points.push_back(point);
+    machine_rotary_ = q.rotary_rad;
+  }
+
+  //! A break for speed: the segment into `c` is too slow (singularity-aware) or turns the nozzle
+  //! too far (baseline).
+  bool needs_break(const TrajectoryPoint& prev, const Choice& c, double speed) const {
+    if (settings_.strategy == Strategy::baseline) {
+      const double turn = std::acos(std::clamp(prev.waypoint.orientation.dot(c.orientation), -1.0, 1.0));
+      return turn > settings_.baseline_break_angle_rad;
+    }
+    return speed < model_.profile().tip_speed_min_mm_s * (1.0 + settings_.break_margin);
+  }
+
+  //! A break for a collision resumes in the arrival's rotary pose, so the segment is printed
+  //! without turning; when that pose or its sweep collides, the nearest free candidate of the two
+  //! waypoints' columns takes its place (the segment then turns a little), and only when none is
+  //! free the collision is printed and counted. (A speed break's resume, resume_rotary, is not
+  //! checked.)
+  std::array<double, 2> collision_break_resume(const TrajectoryPoint& prev, const Waypoint& w, const AxisConfig& q,
+                                               std::size_t i, int tool) {
+    if (!settings_.validity) return q.rotary_rad;
+    auto free_resume = [&](const std::array<double, 2>& rotary) {
+      AxisConfig r;
+      r.rotary_rad = rotary;
+      r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, rotary, model_.tool_offset(tool));
+      if (!model_.linear_in_range(r.linear_mm)) return false;
+      return settings_.validity->is_valid({&prev.waypoint, r, tool}) &&
+             (!settings_.motion || settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool}));
+    };
+    if (free_resume(q.rotary_rad)) return q.rotary_rad;
+    std::vector<std::array<double, 2>> options;
+    for (const std::size_t k : {i, i - 1})
+      if (k < columns_.size())
+        for (const CandidateNode& node : columns_[k]) options.push_back(model_.unwrap(node.rotary_rad, q.rotary_rad));
+    std::stable_sort(options.begin(), options.end(), [&](const auto& x, const auto& y) {
+      return rotary_distance(x, q.rotary_rad, model_.continuous()) < rotary_distance(y, q.rotary_rad, model_.continuous());
+    });
+    const auto found = std::find_if(options.begin(), options.end(), free_resume);
+    if (found == options.end()) {
+      ++result_.summary.collision.colliding_edges_printed;
+      return q.rotary_rad;
+    }
+    ++result_.summary.collision.resumes_moved;
+    return *found;
   }
 
   //! Where the rotary axes restart after a break at `prev`: as close to the arrival as lets the
@@ -510,6 +543,7 @@ class Planner {
   std::array<double, 2> machine_rotary_;
   std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
   std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
+  CandidateColumn variant_scratch_;       //!< one variant's IK candidates
   std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision
   std::vector<bool> force_break_;         //!< the edge into this waypoint collides: break before it
   //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,

@@ -98,4 +98,15 @@ class KinematicChain {
   Vec3 singular_direction_ = Vec3::UnitZ();
 };
 
+//! `rotary_rad` with each continuous axis at its turn nearest `reference_rad`; limited axes keep
+//! their absolute values.
+inline std::array<double, 2> unwrap_rotary(const std::array<double, 2>& rotary_rad,
+                                           const std::array<double, 2>& reference_rad,
+                                           const std::array<bool, 2>& continuous) {
+  std::array<double, 2> out = rotary_rad;
+  for (std::size_t a = 0; a < 2; ++a)
+    if (continuous[a]) out[a] = unwrap_near(rotary_rad[a], reference_rad[a]);
+  return out;
+}
+
 }  // namespace maam
