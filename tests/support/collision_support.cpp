@@ -94,7 +94,7 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
     const std::size_t id = order[j]->id;
     const AxisConfig& q = axes[s.line];
     ++out.poses;
-    if (!exact.pose_free(q, s.tool, id, false)) {
+    if (!exact.pose_free(q, s.tool, id)) {
       if (out.colliding_poses++ == 0 && out.colliding_edges == 0) out.first_colliding_line = s.line;
     }
     // The sweep from wherever the machine stood before the line: the previous extruding move's

@@ -64,8 +64,8 @@ ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& he
   return o;
 }
 
-bool ExactCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
-  return swept ? inflated_pose_free(q, tool, order_limit, 0) : free_with(model_.head(), q, tool, order_limit);
+bool ExactCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit) const {
+  return free_with(model_.head(), q, tool, order_limit);
 }
 
 bool ExactCollisionChecker::inflated_pose_free(const AxisConfig& q, int tool, std::size_t order_limit,
@@ -82,7 +82,7 @@ bool ExactCollisionChecker::free_with(const HeadShape& head, const AxisConfig& q
 }
 
 bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
-  return pose_free(pose.axes, pose.tool, pose.waypoint->id, false);
+  return pose_free(pose.axes, pose.tool, pose.waypoint->id);
 }
 
 double ExactCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {

@@ -102,19 +102,23 @@ struct FastCollisionChecker::Impl {
     std::vector<const Bead*> beads;
     std::vector<const std::array<Vec3, 3>*> triangles;
   };
+  //! A distance query: is any obstacle of print order <= limit within `radius` of `centre`?
   struct Query {
-    const Impl* self;
-    std::size_t limit;
-    Vec3 centre;
-    double radius;
-    bool collect;
-    bool found;
-    Window* window;
+    const Impl* self = nullptr;
+    std::size_t limit = 0;
+    Vec3 centre = Vec3::Zero();
+    double radius = 0.0;
+    Window* window = nullptr;             //!< set: collects every obstacle found, not just the first
     //! Set: beads the head's face planes, pushed out by `grow`, separate from the head are passed over.
     const ConvexPolytope* screen = nullptr;
     const Eigen::Isometry3d* to_head = nullptr;
     double grow = 0.0;
+    bool found = false;                   //!< the answer
   };
+
+  //! Shape ids: the head itself, and the head inflated at the model's level k.
+  static constexpr std::size_t kHead = 0;
+  static constexpr std::size_t inflated(std::size_t level) { return 1 + level; }
 
   explicit Impl(const CollisionModel& m) : model(m) {
     device = rtcNewDevice("threads=1");
@@ -138,8 +142,7 @@ struct FastCollisionChecker::Impl {
       }
       frame_mesh->endModel();
     }
-    // Shape 0 is the head, shape 1 + k the head at the model's inflation level k.
-    shapes.push_back(&model.head());
+    shapes.push_back(&model.head());  // at kHead, then each level at inflated(level)
     for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) shapes.push_back(&model.inflated_head(k));
     for (const HeadShape* shape : shapes) {
       convexes.push_back(to_fcl(shape->hull));
@@ -165,60 +168,67 @@ struct FastCollisionChecker::Impl {
     for (std::size_t l = built; l < layers; ++l) {
       const std::size_t first = layer_offset[l], count = layer_offset[l + 1] - first;
       if (count == 0) continue;
-      RTCScene scene = rtcNewScene(device);
-      // Rays meet each bead's rectangle, two triangles inside the bead: a hit lies in material.
-      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                            3 * sizeof(float), 4 * count));
-      auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned), 2 * count));
-      for (std::size_t k = 0; k < count; ++k) {
-        const auto corners = core_corners(beads[first + k]);
-        for (std::size_t c = 0; c < 4; ++c)
-          for (int x = 0; x < 3; ++x) v[12 * k + 3 * c + std::size_t(x)] = float(corners[c][x]);
-        const unsigned base = unsigned(4 * k);
-        const unsigned tri[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
-        std::copy(tri, tri + 6, index + 6 * k);
-      }
-      rtcSetGeometryIntersectFilterFunction(g, &Impl::printed_only);
-      rtcCommitGeometry(g);
-      rtcAttachGeometry(scene, g);
-      rtcReleaseGeometry(g);
-      rtcCommitScene(scene);
-      layer_scenes.push_back(scene);
-      RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      rtcSetGeometryInstancedScene(inst, scene);
-      const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
-      rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
-      rtcCommitGeometry(inst);
-      rtcAttachGeometryByID(top, inst, unsigned(l + 1));
-      rtcDisableGeometry(inst);
-      instances[l] = inst;
-
+      instances[l] = attach_layer(top, ray_scene(beads.data() + first, count), l);
       spans[l].first = beads.data() + first;
-      RTCScene pscene = rtcNewScene(device);
-      RTCGeometry u = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-      rtcSetGeometryUserPrimitiveCount(u, unsigned(count));
-      rtcSetGeometryUserData(u, &spans[l]);
-      rtcSetGeometryBoundsFunction(u, &bead_box, nullptr);
-      rtcSetGeometryIntersectFunction(u, &no_intersect);
-      rtcSetGeometryOccludedFunction(u, &no_occluded);
-      rtcCommitGeometry(u);
-      rtcAttachGeometry(pscene, u);
-      rtcReleaseGeometry(u);
-      rtcCommitScene(pscene);
-      layer_scenes.push_back(pscene);
-      RTCGeometry pinst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      rtcSetGeometryInstancedScene(pinst, pscene);
-      rtcSetGeometryTransform(pinst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
-      rtcCommitGeometry(pinst);
-      rtcAttachGeometryByID(top_points, pinst, unsigned(l + 1));
-      rtcDisableGeometry(pinst);
-      point_instances[l] = pinst;
+      point_instances[l] = attach_layer(top_points, point_scene(spans[l], count), l);
     }
     rtcCommitScene(top);
     rtcCommitScene(top_points);
     check("building the obstacle scenes");
+  }
+
+  //! Rays meet each bead's rectangle, two triangles inside the bead: a hit lies in material.
+  RTCScene ray_scene(const Bead* first, std::size_t count) {
+    RTCScene scene = rtcNewScene(device);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), 4 * count));
+    auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned), 2 * count));
+    for (std::size_t k = 0; k < count; ++k) {
+      const auto corners = core_corners(first[k]);
+      for (std::size_t c = 0; c < 4; ++c)
+        for (int x = 0; x < 3; ++x) v[12 * k + 3 * c + std::size_t(x)] = float(corners[c][x]);
+      const unsigned base = unsigned(4 * k);
+      const unsigned tri[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
+      std::copy(tri, tri + 6, index + 6 * k);
+    }
+    rtcSetGeometryIntersectFilterFunction(g, &Impl::printed_only);
+    return commit_alone(scene, g);
+  }
+
+  //! Distance queries see each bead as a user primitive: its box, no intersection.
+  RTCScene point_scene(BeadSpan& span, std::size_t count) {
+    RTCScene scene = rtcNewScene(device);
+    RTCGeometry u = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(u, unsigned(count));
+    rtcSetGeometryUserData(u, &span);
+    rtcSetGeometryBoundsFunction(u, &bead_box, nullptr);
+    rtcSetGeometryIntersectFunction(u, &no_intersect);
+    rtcSetGeometryOccludedFunction(u, &no_occluded);
+    return commit_alone(scene, u);
+  }
+
+  //! `scene` holding `g` alone, committed and kept for release.
+  RTCScene commit_alone(RTCScene scene, RTCGeometry g) {
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene);
+    layer_scenes.push_back(scene);
+    return scene;
+  }
+
+  //! Layer l's scene as instance l + 1 of `top_scene`, disabled until the print reaches it.
+  RTCGeometry attach_layer(RTCScene top_scene, RTCScene scene, std::size_t l) {
+    RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(inst, scene);
+    const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+    rtcCommitGeometry(inst);
+    rtcAttachGeometryByID(top_scene, inst, unsigned(l + 1));
+    rtcDisableGeometry(inst);
+    return inst;
   }
 
   void attach_platform(RTCScene scene, unsigned id) {
@@ -307,7 +317,7 @@ struct FastCollisionChecker::Impl {
     if (d > q->radius) return false;
     if (b && q->screen && beyond_a_face(*q->screen, placed(*b, *q->to_head), q->grow)) return false;
     q->found = true;
-    if (q->collect) {
+    if (q->window) {
       if (b) q->window->beads.push_back(b);
       else q->window->triangles.push_back(t);
       return false;
@@ -319,7 +329,7 @@ struct FastCollisionChecker::Impl {
   //! Whether any obstacle of order <= limit comes within `radius` of `centre`; with `window`,
   //! collects all of them.
   bool any_within(CollisionStats& stats, const Vec3& centre, double radius, std::size_t limit, Window* window) const {
-    Query q{this, limit, centre, radius, window != nullptr, false, window};
+    Query q{.self = this, .limit = limit, .centre = centre, .radius = radius, .window = window};
     return run(stats, q);
   }
 
@@ -341,8 +351,13 @@ struct FastCollisionChecker::Impl {
   bool grown_clear(CollisionStats& stats, const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow,
                    std::size_t limit) const {
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
-    Query q{this, limit, to_part * shape.centre_mm, shape.bounding_radius_mm + grow, false, false, nullptr,
-            &shape.hull, &to_head, grow};
+    Query q{.self = this,
+            .limit = limit,
+            .centre = to_part * shape.centre_mm,
+            .radius = shape.bounding_radius_mm + grow,
+            .screen = &shape.hull,
+            .to_head = &to_head,
+            .grow = grow};
     return !run(stats, q);
   }
 
@@ -384,34 +399,26 @@ struct FastCollisionChecker::Impl {
         inside = closest_point_on_triangle(x, t[0], t[1], t[2]);
         if ((inside - x).norm() > 1e-2) continue;
       }
-      const Vec3 h = to_head * inside;
-      double g = -std::numeric_limits<double>::infinity();
-      for (std::size_t j = 0; j < shape.hull.normals.size(); ++j)
-        g = std::max(g, shape.hull.normals[j].dot(h) - shape.hull.offsets[j]);
-      if (g < 0.0) return true;
+      if (plane_distance(shape.hull, to_head * inside) < 0.0) return true;
     }
     return false;
   }
 
-  //! `screened`: the beads passed bead_separated already.
-  bool fcl_collides(std::size_t which, const Eigen::Isometry3d& to_part, const Window& w, bool screened = false) const {
-    const fcl::Convexd& head = *convexes[which];
+  //! Whether shape `shape_id` placed by `to_part` meets one of the beads, exactly. Platform
+  //! triangles never get here: the pose check tests them itself. `screened`: the beads passed
+  //! bead_separated already.
+  bool fcl_collides(std::size_t shape_id, const Eigen::Isometry3d& to_part, const std::vector<const Bead*>& beads,
+                    bool screened = false) const {
+    const fcl::Convexd& head = *convexes[shape_id];
     const fcl::Transform3d tf_head(to_part.matrix());
     fcl::CollisionRequestd request;
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
-    const HeadShape& shape = *shapes[which];
-    for (const Bead* b : w.beads) {
+    const HeadShape& shape = *shapes[shape_id];
+    for (const Bead* b : beads) {
       if (!screened && bead_separated(shape, placed(*b, to_head))) continue;
       if (fcl_bead_collides(head, tf_head, *b, request)) return true;
     }
-    if (w.triangles.empty()) return false;
-    // FCL has no convex-triangle pair; a small mesh of the window's triangles has one.
-    fcl::BVHModel<fcl::OBBRSSd> mesh;
-    mesh.beginModel(int(w.triangles.size()), int(3 * w.triangles.size()));
-    for (const auto* t : w.triangles) mesh.addTriangle((*t)[0], (*t)[1], (*t)[2]);
-    mesh.endModel();
-    fcl::CollisionResultd result;
-    return fcl::collide(&head, tf_head, &mesh, fcl::Transform3d::Identity(), request, result) > 0;
+    return false;
   }
 
   //! Whether the sphere misses the box around the parts fixed in the frame (machine frame).
@@ -423,13 +430,13 @@ struct FastCollisionChecker::Impl {
 
   //! The parts fixed in the frame are few and static: a sphere against their box first, FCL on
   //! their BVH after.
-  bool frame_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t which) const {
+  bool frame_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t shape_id) const {
     if (!frame_mesh) return true;
-    const HeadShape& shape = *shapes[which];
+    const HeadShape& shape = *shapes[shape_id];
     const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
     if (frame_clear(to_machine * shape.centre_mm, shape.bounding_radius_mm)) return true;
     ++stats.passed_exact;
-    const fcl::Convexd& head = *convexes[which];
+    const fcl::Convexd& head = *convexes[shape_id];
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     if (fcl::collide(&head, fcl::Transform3d(to_machine.matrix()), frame_mesh.get(), fcl::Transform3d::Identity(),
@@ -439,12 +446,12 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  //! The head (shape 0) or an inflated head (1 + level) at q against obstacles of order <= limit.
-  bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t which) const {
+  //! Shape `shape_id` at q against obstacles of order <= limit.
+  bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t shape_id) const {
     ++stats.pose_checks;
-    if (!frame_free(stats, q, tool, which)) return false;
+    if (!frame_free(stats, q, tool, shape_id)) return false;
     activate(limit);
-    const HeadShape& shape = *shapes[which];
+    const HeadShape& shape = *shapes[shape_id];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Vec3 centre = to_part * shape.centre_mm;
     // One query collects what lies within the head's sphere: with nothing there it costs what a
@@ -466,15 +473,15 @@ struct FastCollisionChecker::Impl {
         return false;
       }
     // The query kept only beads within the sphere: the face planes are what is left to try.
-    Window near;
+    std::vector<const Bead*> near;
     for (const Bead* b : w.beads)
-      if (!beyond_a_face(shape.hull, placed(*b, to_head))) near.beads.push_back(b);
-    if (near.beads.empty()) return true;
-    if (ray_proves_collision(stats, shape, rays[which], to_part, limit)) {
+      if (!beyond_a_face(shape.hull, placed(*b, to_head))) near.push_back(b);
+    if (near.empty()) return true;
+    if (ray_proves_collision(stats, shape, rays[shape_id], to_part, limit)) {
       ++stats.decided_colliding_early;
       return false;
     }
-    if (fcl_collides(which, to_part, near, true)) {
+    if (fcl_collides(shape_id, to_part, near, true)) {
       ++stats.confirmed_colliding;
       return false;
     }
@@ -512,12 +519,8 @@ FastCollisionChecker::~FastCollisionChecker() = default;
 
 const CollisionStats& FastCollisionChecker::stats() const { return stats_; }
 
-bool FastCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const {
-  return impl_->pose_free(stats_, q, tool, order_limit, swept ? 1 : 0);
-}
-
 bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
-  return impl_->pose_free(stats_, pose.axes, pose.tool, pose.waypoint->id, 0);
+  return impl_->pose_free(stats_, pose.axes, pose.tool, pose.waypoint->id, Impl::kHead);
 }
 
 double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
@@ -533,13 +536,11 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double st
   std::vector<const Bead*> one(1);
   for (const Bead* b : w.beads) {
     if (depth > stop_above_mm) break;
-    Impl::Window single;
-    single.beads.push_back(b);
-    if (!impl_->fcl_collides(0, to_part, single)) continue;
     one[0] = b;
+    if (!impl_->fcl_collides(Impl::kHead, to_part, one)) continue;
     depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
   }
-  if (depth <= stop_above_mm && !impl_->frame_free(stats_, pose.axes, pose.tool, 0)) {
+  if (depth <= stop_above_mm && !impl_->frame_free(stats_, pose.axes, pose.tool, Impl::kHead)) {
     std::vector<const std::array<Vec3, 3>*> frame;
     for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
     depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame,
@@ -579,7 +580,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     return CollisionModel::Interval::unknown;
   };
   return model.sweep_free(from.axes, to.axes, to.tool, interval_test, [&](const AxisConfig& q, std::size_t level) {
-    return m.pose_free(stats_, q, to.tool, limit, 1 + level);
+    return m.pose_free(stats_, q, to.tool, limit, Impl::inflated(level));
   });
 }
 

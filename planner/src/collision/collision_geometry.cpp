@@ -45,7 +45,7 @@ double golden_minimum(F&& f, double stop) {
   return std::min({best, y1, y2});
 }
 
-//! The largest value of a function that is convex in h, searched on [lo, hi] (ternary search).
+//! Where a convex function takes its smallest value on [lo, hi] (ternary search).
 template <class F>
 double argmin_convex(F&& f, double lo, double hi) {
   for (int i = 0; i < 200 && hi - lo > 1e-10; ++i) {
@@ -176,11 +176,7 @@ void finish_shape(HeadShape& s) {
   const double h = argmin_convex(radius_at, zmin, zmax);
   s.centre_mm = Vec3(0, 0, h);
   s.bounding_radius_mm = radius_at(h) * (1.0 + 1e-12) + 1e-9;
-  auto depth_at = [&](const Vec3& c) {
-    double d = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < s.hull.normals.size(); ++j) d = std::min(d, s.hull.offsets[j] - s.hull.normals[j].dot(c));
-    return d;
-  };
+  auto depth_at = [&](const Vec3& c) { return -plane_distance(s.hull, c); };
   const double hc = argmin_convex([&](double z) { return -depth_at(Vec3(0, 0, z)); }, zmin, zmax);
   Vec3 centroid = Vec3::Zero();
   for (const Vec3& p : v) centroid += p;
@@ -259,9 +255,14 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-double signed_distance(const ConvexPolytope& poly, const Vec3& p) {
+double plane_distance(const ConvexPolytope& poly, const Vec3& p) {
   double g = -std::numeric_limits<double>::infinity();
   for (const int j : poly.planes) g = std::max(g, poly.normals[std::size_t(j)].dot(p) - poly.offsets[std::size_t(j)]);
+  return g;
+}
+
+double signed_distance(const ConvexPolytope& poly, const Vec3& p) {
+  const double g = plane_distance(poly, p);
   if (g <= 0.0) return g;
   // Outside: the nearest boundary point lies on a face whose plane p is in front of.
   double best2 = std::numeric_limits<double>::infinity();
@@ -277,28 +278,15 @@ double signed_distance(const ConvexPolytope& poly, const Vec3& p) {
 
 double segment_plane_bound(const ConvexPolytope& poly, const Vec3& a, const Vec3& b) {
   const Vec3 d = b - a;
-  return golden_minimum(
-      [&](double t) {
-        const Vec3 x = a + t * d;
-        double g = -std::numeric_limits<double>::infinity();
-        for (const int j : poly.planes) g = std::max(g, poly.normals[std::size_t(j)].dot(x) - poly.offsets[std::size_t(j)]);
-        return g;
-      },
-      -1e300);
+  return golden_minimum([&](double t) { return plane_distance(poly, a + t * d); }, -1e300);
 }
 
 double segment_signed_distance(const ConvexPolytope& poly, const Vec3& a, const Vec3& b, double stop_below_mm) {
   // The plane bound max_j(n_j x - o_j) is below the distance everywhere and cheap: when its
   // minimum along the segment stays above the threshold, so does the distance.
-  const Vec3 d = b - a;
-  auto plane_bound = [&](double t) {
-    const Vec3 x = a + t * d;
-    double g = -std::numeric_limits<double>::infinity();
-    for (const int j : poly.planes) g = std::max(g, poly.normals[std::size_t(j)].dot(x) - poly.offsets[std::size_t(j)]);
-    return g;
-  };
-  const double lower = golden_minimum(plane_bound, -1e300);
+  const double lower = segment_plane_bound(poly, a, b);
   if (stop_below_mm > -1e299 && lower > 0.0 && lower >= stop_below_mm + 1e-6) return lower;  // outside, and farther than asked
+  const Vec3 d = b - a;
   return golden_minimum([&](double t) { return signed_distance(poly, a + t * d); }, stop_below_mm);
 }
 

@@ -22,8 +22,8 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
                         double stop_above_mm = std::numeric_limits<double>::infinity()) const override;
   bool check_motion(const CandidatePose& from, const CandidatePose& to) const override;
 
-  //! The head (inflated for edge sub-steps when `swept`) at `q` against obstacles of order <= limit.
-  bool pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const;
+  //! The head at `q` against obstacles of order <= limit.
+  bool pose_free(const AxisConfig& q, int tool, std::size_t order_limit) const;
   //! The head inflated by the model's inflation level `level`.
   bool inflated_pose_free(const AxisConfig& q, int tool, std::size_t order_limit, std::size_t level) const;
 

@@ -34,7 +34,6 @@ class FastCollisionChecker : public ValidityChecker, public MotionValidator {
                         double stop_above_mm = std::numeric_limits<double>::infinity()) const override;
   bool check_motion(const CandidatePose& from, const CandidatePose& to) const override;
 
-  bool pose_free(const AxisConfig& q, int tool, std::size_t order_limit, bool swept) const;
   const CollisionStats& stats() const;
 
  private:

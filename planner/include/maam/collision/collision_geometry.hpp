@@ -49,6 +49,9 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
 //! Closest point of segment ab to p.
 Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b);
 
+//! max_j(n_j . p - o_j) over the distinct face planes: the signed distance inside, a lower bound
+//! on it outside (cheap: no face is searched).
+double plane_distance(const ConvexPolytope& poly, const Vec3& p);
 //! Signed distance from p to the polytope: negative inside (depth), exact both ways.
 double signed_distance(const ConvexPolytope& poly, const Vec3& p);
 //! Smallest signed distance from the segment ab to the polytope (the function is convex along
