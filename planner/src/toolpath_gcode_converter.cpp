@@ -196,45 +196,63 @@ std::string ToolpathGcodeConverter::convert(std::string_view chunk) {
 void ToolpathGcodeConverter::flush_unit(std::string& out) {
   ++report_.units;
   report_.lines += unit_.size();
-  const std::size_t n = unit_.size();
+  UnitWaypoints waypoints = collect_waypoints();
+  report_.toolpaths += waypoints.job.layers.size();
+  report_.waypoints += waypoints.line.size();
+  next_id_ += waypoints.line.size();
+  const UnitPlan unit_plan = plan_unit(waypoints);
+  write_unit(out, waypoints, unit_plan);
+  unit_.clear();
+}
 
-  // Extruding runs: consecutive extruding moves; lines that do not move the tip stay inside a run.
-  constexpr std::size_t kNone = std::size_t(-1);
-  std::vector<std::size_t> target_id(n, kNone);   // waypoint a line's move reaches
-  std::vector<std::size_t> start_id(n, kNone);    // for a run's first line: the run's start waypoint
-  PrintJob job;
-  // Ids run on from the earlier units: the collision checkers take a waypoint's id as its place
-  // in the print order. Local index = id - base.
-  const std::size_t base = next_id_;
-  std::vector<std::size_t> waypoint_line;         // local index -> input line
-  Toolpath* run = nullptr;
+namespace {
+
+//! Lines that move the tip (or try to): they end a travel or an extruding run.
+bool moves_tip(const ToolpathLine& l) {
+  return (l.kind == ToolpathLineKind::move && l.moves) || l.kind == ToolpathLineKind::relative_move ||
+         l.kind == ToolpathLineKind::malformed;
+}
+
+}  // namespace
+
+std::size_t ToolpathGcodeConverter::UnitWaypoints::local(std::size_t id) const {
+  return id >= base && id - base < line.size() ? id - base : kNone;
+}
+
+double ToolpathGcodeConverter::bead_thickness(const ToolpathLine& l) const {
   // The dialect carries no thickness: the beads the collision checks see take the profile's
   // default width and the thickness the host's material amount gives over it (E times the
   // filament's cross-section is the bead's volume), kept within the profile's thickness range.
   const double filament_area = 0.25 * kPi * profile_.filament_diameter_mm * profile_.filament_diameter_mm;
-  auto thickness_of = [&](const ToolpathLine& l) {
-    const double length = (l.to_mm - l.from_mm).norm();
-    const double volume = l.e_amount_mm * filament_area / profile_.extrusion_multiplier;
-    const double t = length > 0.0 ? volume / (profile_.default_width_mm * length) : profile_.thickness_min_mm;
-    return std::clamp(t, profile_.thickness_min_mm, profile_.thickness_max_mm);
-  };
+  const double length = (l.to_mm - l.from_mm).norm();
+  const double volume = l.e_amount_mm * filament_area / profile_.extrusion_multiplier;
+  const double t = length > 0.0 ? volume / (profile_.default_width_mm * length) : profile_.thickness_min_mm;
+  return std::clamp(t, profile_.thickness_min_mm, profile_.thickness_max_mm);
+}
+
+ToolpathGcodeConverter::UnitWaypoints ToolpathGcodeConverter::collect_waypoints() const {
+  // Extruding runs: consecutive extruding moves; lines that do not move the tip stay inside a run.
+  const std::size_t n = unit_.size();
+  UnitWaypoints u;
+  u.base = next_id_;
+  u.target.assign(n, kNone);
+  u.start.assign(n, kNone);
+  Toolpath* run = nullptr;
   auto add_waypoint = [&](const Vec3& position, const Vec3& orientation, std::size_t line, double thickness) {
     Waypoint w;
     w.position_mm = position;
     w.orientation = orientation;
-    w.id = base + waypoint_line.size();
+    w.id = u.base + u.line.size();
     w.source_line = std::uint32_t(line);
     w.thickness_mm = thickness;
     w.width_mm = profile_.default_width_mm;
     run->waypoints.push_back(w);
-    waypoint_line.push_back(line);
-    return waypoint_line.size() - 1;
+    u.line.push_back(line);
+    return u.line.size() - 1;
   };
   for (std::size_t i = 0; i < n; ++i) {
     const ToolpathLine& l = unit_[i].line;
-    const bool moving = (l.kind == ToolpathLineKind::move && l.moves) || l.kind == ToolpathLineKind::relative_move ||
-                        l.kind == ToolpathLineKind::malformed;
-    if (!moving) continue;
+    if (!moves_tip(l)) continue;
     if (!l.extruding()) {
       run = nullptr;
       continue;
@@ -242,205 +260,237 @@ void ToolpathGcodeConverter::flush_unit(std::string& out) {
     if (!run) {
       Layer layer;
       layer.support = l.tool != 0 && l.tool == profile_.support_tool;
-      job.layers.push_back(std::move(layer));
-      run = &job.layers.back().toolpaths.emplace_back();
-      start_id[i] = add_waypoint(l.from_mm, l.from_orientation, l.line, thickness_of(l));
+      u.job.layers.push_back(std::move(layer));
+      run = &u.job.layers.back().toolpaths.emplace_back();
+      u.start[i] = add_waypoint(l.from_mm, l.from_orientation, l.line, bead_thickness(l));
     }
-    target_id[i] = add_waypoint(l.to_mm, l.orientation, l.line, thickness_of(l));
+    u.target[i] = add_waypoint(l.to_mm, l.orientation, l.line, bead_thickness(l));
   }
-  report_.toolpaths += job.layers.size();
-  report_.waypoints += waypoint_line.size();
-  next_id_ += waypoint_line.size();
-  auto local = [&](std::size_t id) { return id >= base && id - base < waypoint_line.size() ? id - base : kNone; };
+  return u;
+}
 
+void ToolpathGcodeConverter::attach_collision(const PrintJob& job, PlannerSettings& settings,
+                                              std::vector<FastCollisionChecker>& siblings) {
+  // Obstacles: the platform and every bead printed so far, this unit's included (the checker
+  // leaves out what is printed after the pose it tests). The model grows by one layer per unit;
+  // the checker builds the new layer's scenes only.
+  Layer printed;
+  for (const Layer& run_layer : job.layers) printed.toolpaths.push_back(run_layer.toolpaths.front());
+  if (!collision_model_) {
+    collision_model_.emplace(profile_, *collision_, PrintJob{});
+    collision_checker_.emplace(*collision_model_);
+  }
+  collision_model_->append_layer(printed);
+  collision_checker_->add_layers();
+  settings.validity = &*collision_checker_;
+  settings.motion = &*collision_checker_;
+  for (unsigned k = 1; k < std::max(1u, std::thread::hardware_concurrency()); ++k)
+    siblings.push_back(collision_checker_->sibling());
+  for (const FastCollisionChecker& s : siblings) settings.parallel_checkers.push_back({&s, &s});
+}
+
+ToolpathGcodeConverter::UnitPlan ToolpathGcodeConverter::plan_unit(const UnitWaypoints& waypoints) {
+  UnitPlan unit_plan;
+  unit_plan.configs.resize(waypoints.line.size());
+  unit_plan.unreachable.resize(waypoints.line.size());
+  if (waypoints.job.layers.empty()) return unit_plan;
+  // The unit starts where the machine is (winding included), so a layer change does not unwind.
+  PlannerSettings unit_settings = settings_;
+  unit_settings.start_rotary_rad = words_.current().axes.rotary_rad;
+  using Clock = std::chrono::steady_clock;
+  auto t = Clock::now();
+  std::vector<FastCollisionChecker> siblings;  // one per further core: the plan does not depend on them
+  if (collision_) attach_collision(waypoints.job, unit_settings, siblings);
+  report_.collision_setup_s += std::chrono::duration<double>(Clock::now() - t).count();
+  t = Clock::now();
+  const PlanResult plan_result = plan(waypoints.job, profile_, unit_settings);
+  report_.plan_s += std::chrono::duration<double>(Clock::now() - t).count();
+  record_plan(waypoints, plan_result, siblings);
+  for (const SkippedWaypoint& s : plan_result.summary.not_printed)
+    if (waypoints.local(s.id) != kNone) unit_plan.unreachable[waypoints.local(s.id)] = s.reason;
   // Every occurrence of each waypoint in the trajectory: the first is the arrival, a second one
   // the resume after a break.
-  std::vector<std::vector<AxisConfig>> configs(waypoint_line.size());
-  std::vector<std::string> unreachable(waypoint_line.size());
-  if (!job.layers.empty()) {
-    // The unit starts where the machine is (winding included), so a layer change does not unwind.
-    PlannerSettings unit_settings = settings_;
-    unit_settings.start_rotary_rad = words_.current().axes.rotary_rad;
-    using Clock = std::chrono::steady_clock;
-    auto t = Clock::now();
-    std::vector<FastCollisionChecker> siblings;  // one per further core: the plan does not depend on them
-    if (collision_) {
-      // Obstacles: the platform and every bead printed so far, this unit's included (the checker
-      // leaves out what is printed after the pose it tests). The model grows by one layer per
-      // unit; the checker builds the new layer's scenes only.
-      Layer printed;
-      for (const Layer& run_layer : job.layers) printed.toolpaths.push_back(run_layer.toolpaths.front());
-      if (!collision_model_) {
-        collision_model_.emplace(profile_, *collision_, PrintJob{});
-        collision_checker_.emplace(*collision_model_);
-      }
-      collision_model_->append_layer(printed);
-      collision_checker_->add_layers();
-      unit_settings.validity = &*collision_checker_;
-      unit_settings.motion = &*collision_checker_;
-      for (unsigned k = 1; k < std::max(1u, std::thread::hardware_concurrency()); ++k)
-        siblings.push_back(collision_checker_->sibling());
-      for (const FastCollisionChecker& s : siblings) unit_settings.parallel_checkers.push_back({&s, &s});
-    }
-    report_.collision_setup_s += std::chrono::duration<double>(Clock::now() - t).count();
-    t = Clock::now();
-    const PlanResult plan_result = plan(job, profile_, unit_settings);
-    report_.plan_s += std::chrono::duration<double>(Clock::now() - t).count();
-    report_.breaks += plan_result.summary.breaks.size();
-    // The unit's layer: its first line when that is the marker, else the one before it.
-    const long unit_layer = unit_.front().line.kind == ToolpathLineKind::layer ? unit_.front().line.layer : layer_;
-    auto line_of = [&](std::size_t id) { return local(id) != kNone ? waypoint_line[local(id)] : 0; };
-    for (const BreakRecord& b : plan_result.summary.breaks)
-      report_.break_list.push_back({std::size_t(std::max(0L, unit_layer)), line_of(b.waypoint_id), b.tip_speed_mm_s});
-    report_.singular_waypoints += plan_result.summary.singular_waypoints;
-    for (const SkippedWaypoint& s : plan_result.summary.not_printed)
-      if (local(s.id) != kNone) unreachable[local(s.id)] = s.reason;
-    if (collision_checker_) {
-      for (const FastCollisionChecker& s : siblings) sibling_stats_ += s.stats();
-      report_.collision_stats = collision_checker_->stats();
-      report_.collision_stats += sibling_stats_;
-      const CollisionSummary& c = plan_result.summary.collision;
-      CollisionSummary& r = report_.collision_summary;
-      r.enabled = true;
-      r.waypoints_colliding += c.waypoints_colliding;
-      r.waypoints_freed += c.waypoints_freed;
-      r.variants_drawn += c.variants_drawn;
-      r.variant_rounds += c.variant_rounds;
-      r.edge_fallbacks += c.edge_fallbacks;
-      r.breaks_for_collision += c.breaks_for_collision;
-      r.resumes_moved += c.resumes_moved;
-      r.colliding_edges_printed += c.colliding_edges_printed;
-      for (const CollisionRecord& u : c.unavoidable)
-        r.unavoidable.push_back({std::size_t(std::max(0L, unit_layer)), line_of(u.waypoint_id), u.penetration_mm, u.skipped});
-      report_.beads = collision_model_->beads().size();
-      report_.platform_triangles = collision_model_->platform().size();
-      report_.head_hull_vertices = collision_model_->head().hull.vertices.size();
-      report_.head_bounding_radius_mm = collision_model_->head().bounding_radius_mm;
-      report_.sweep_inflation_mm = collision_model_->settings().sweep_inflation_mm;
-    }
-    for (const TrajectoryPath& p : plan_result.trajectory.paths)
-      for (const TrajectoryPoint& pt : p.points)
-        if (local(pt.waypoint.id) != kNone) configs[local(pt.waypoint.id)].push_back(pt.axes);
-  }
+  for (const TrajectoryPath& p : plan_result.trajectory.paths)
+    for (const TrajectoryPoint& pt : p.points)
+      if (waypoints.local(pt.waypoint.id) != kNone) unit_plan.configs[waypoints.local(pt.waypoint.id)].push_back(pt.axes);
+  return unit_plan;
+}
 
-  // The start of the run a travel leads to: the next moving line, when it opens a run.
-  auto run_after = [&](std::size_t i) -> std::size_t {
-    for (std::size_t k = i + 1; k < n; ++k) {
-      const ToolpathLine& l = unit_[k].line;
-      if (l.kind == ToolpathLineKind::move && !l.moves) continue;
-      if (l.kind == ToolpathLineKind::move || l.kind == ToolpathLineKind::relative_move ||
-          l.kind == ToolpathLineKind::malformed)
-        return start_id[k];
-      if (l.kind == ToolpathLineKind::layer) return kNone;
-    }
-    return kNone;
-  };
+void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const PlanResult& plan_result,
+                                         const std::vector<FastCollisionChecker>& siblings) {
+  report_.breaks += plan_result.summary.breaks.size();
+  // The unit's layer: its first line when that is the marker, else the one before it.
+  const long unit_layer = unit_.front().line.kind == ToolpathLineKind::layer ? unit_.front().line.layer : layer_;
+  const std::size_t layer = std::size_t(std::max(0L, unit_layer));
+  auto line_of = [&](std::size_t id) { return waypoints.local(id) != kNone ? waypoints.line[waypoints.local(id)] : 0; };
+  for (const BreakRecord& b : plan_result.summary.breaks)
+    report_.break_list.push_back({layer, line_of(b.waypoint_id), b.tip_speed_mm_s});
+  report_.singular_waypoints += plan_result.summary.singular_waypoints;
+  if (!collision_checker_) return;
+  for (const FastCollisionChecker& s : siblings) sibling_stats_ += s.stats();
+  report_.collision_stats = collision_checker_->stats();
+  report_.collision_stats += sibling_stats_;
+  const CollisionSummary& c = plan_result.summary.collision;
+  CollisionSummary& r = report_.collision_summary;
+  r.enabled = true;
+  r.waypoints_colliding += c.waypoints_colliding;
+  r.waypoints_freed += c.waypoints_freed;
+  r.variants_drawn += c.variants_drawn;
+  r.variant_rounds += c.variant_rounds;
+  r.edge_fallbacks += c.edge_fallbacks;
+  r.breaks_for_collision += c.breaks_for_collision;
+  r.resumes_moved += c.resumes_moved;
+  r.colliding_edges_printed += c.colliding_edges_printed;
+  for (const CollisionRecord& u : c.unavoidable)
+    r.unavoidable.push_back({layer, line_of(u.waypoint_id), u.penetration_mm, u.skipped});
+  report_.beads = collision_model_->beads().size();
+  report_.platform_triangles = collision_model_->platform().size();
+  report_.head_hull_vertices = collision_model_->head().hull.vertices.size();
+  report_.head_bounding_radius_mm = collision_model_->head().bounding_radius_mm;
+  report_.sweep_inflation_mm = collision_model_->settings().sweep_inflation_mm;
+}
 
+void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& waypoints, const UnitPlan& unit_plan) {
   std::size_t previous_id = kNone;  // waypoint the current run is at
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < unit_.size(); ++i) {
     const ToolpathLine& l = unit_[i].line;
-    auto raw = [&] {
-      out += l.text;
-      if (unit_[i].newline) out += '\n';
-    };
     if (l.tool != tool_) {
       tool_ = l.tool;
       words_.change_tool(offset());
     }
-    switch (l.kind) {
-      case ToolpathLineKind::other:
-      case ToolpathLineKind::layer:
-        if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
-        raw();
-        // A host command with its own F changes the firmware's modal feed (a comment does not: the
-        // engine's header, full of them, may arrive late).
-        if (l.text.substr(0, l.text.find(';')).find('F') != std::string_view::npos) words_.forget_feed();
-        continue;
-      case ToolpathLineKind::malformed:
-        note(out, l.line, fmt::format("not used ({}): {}", l.message, l.text));
-        previous_id = kNone;
-        continue;
-      case ToolpathLineKind::relative_move:
-        if (!relative_note_done_) {
-          relative_note_done_ = true;
-          note(out, l.line, "G91 relative moves pass through unchanged: they move machine axes, not the part frame");
-        }
-        raw();
-        words_.forget_pose();
-        words_.forget_feed();
-        previous_id = kNone;
-        continue;
-      case ToolpathLineKind::move:
-        break;
+    if (l.kind != ToolpathLineKind::move) {
+      pass_through(out, unit_[i]);
+      if (l.kind != ToolpathLineKind::other && l.kind != ToolpathLineKind::layer) previous_id = kNone;
+      continue;
     }
     if (!l.moves) {
-      if (l.has_e && l.e_amount_mm != 0.0) {
-        preamble(out);
-        // Retractions and primes: only the extruder moves, at the host's feed.
-        const double speed = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : profile_.travel.retract_speed_mm_s;
-        extrude_only(out, l.e_text, l.e_amount_mm, speed);
-      } else if (!l.has_e) {
-        // Feed-only or no-op lines pass through: an answer is never emptier than its chunk
-        // needs to be, and the firmware's modal F is tracked again from here.
-        raw();
-        words_.forget_feed();
-      }
+      non_moving_line(out, unit_[i]);
       continue;
     }
     preamble(out);
     if (!l.extruding()) {
       previous_id = kNone;
-      const std::size_t next = run_after(i);
-      std::optional<AxisConfig> target;
-      if (next != kNone && !configs[next].empty())
-        target = configs[next].front();
-      if (!target) target = nearest_ik(l.to_mm, l.orientation);
-      if (!target) {
-        note(out, l.line, "travel target unreachable on this machine (no IK solution in the axis ranges); skipped");
-        continue;
-      }
-      travel(out, *target);
+      travel_line(out, l, waypoints.start_of_run_after(unit_, i), unit_plan);
       continue;
     }
-    // An extruding segment a -> b.
-    if (!vertical_note_done_ && !reader_.saw_orientation()) {
-      vertical_note_done_ = true;
-      note(out, l.line, "no I J K nozzle vectors so far: printing with a vertical nozzle (a 3-axis print on this 5-axis machine)");
-    }
-    const std::size_t a = start_id[i] != kNone ? start_id[i] : previous_id;
-    const std::size_t b = target_id[i];
+    const std::size_t a = waypoints.start[i] != kNone ? waypoints.start[i] : previous_id;
+    const std::size_t b = waypoints.target[i];
     previous_id = b;
-    if (a == kNone || configs[a].empty() || configs[b].empty()) {
-      ++report_.skipped_segments;
-      const std::size_t bad = (a == kNone || configs[a].empty()) ? a : b;
-      const std::string why = bad != kNone && !unreachable[bad].empty() ? unreachable[bad] : "waypoint not reachable";
-      note(out, l.line, fmt::format("segment not printed: {}", why));
-      if (!l.relative_e) {
-        out += "G92 E" + e_word(l.e_absolute_mm) + "\n";
-      }
-      continue;
-    }
-    if (!words_.pose_known() || !pose_of(configs[a].back()).same_words(words_.current())) travel(out, configs[a].back());
-    const WrittenPose to = pose_of(configs[b].front());
-    const WrittenPose& cur = words_.current();
-    double length = (l.to_mm - l.from_mm).norm();
-    length = std::max(length, (to.tip_mm - cur.tip_mm).norm());
-    const double v_host = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : settings_.target_speed_mm_s;
-    const double v = std::clamp(v_host, profile_.tip_speed_min_mm_s, profile_.tip_speed_max_mm_s);
-    const double t = segment_time_s(cur.axes, to.axes, length, v, profile_);
-    write_move(out, "G1", to, l.e_text, t);
-    ++report_.printed_segments;
-    if (configs[b].size() > 1) {
-      // A break: the tip stops here, retracts, lifts, turns and comes back to the same point.
-      const double r = profile_.travel.retract_mm;
-      const double e_back = l.relative_e ? -r : l.e_absolute_mm - r;
-      const double e_fwd = l.relative_e ? r : l.e_absolute_mm;
-      extrude_only(out, e_word(e_back), r, profile_.travel.retract_speed_mm_s);
-      travel(out, configs[b].back());
-      extrude_only(out, e_word(e_fwd), r, profile_.travel.retract_speed_mm_s);
-    }
+    extruding_line(out, l, a, b, unit_plan);
   }
-  unit_.clear();
+}
+
+void ToolpathGcodeConverter::raw(std::string& out, const UnitLine& u) {
+  out += u.line.text;
+  if (u.newline) out += '\n';
+}
+
+void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
+  const ToolpathLine& l = u.line;
+  switch (l.kind) {
+    case ToolpathLineKind::other:
+    case ToolpathLineKind::layer:
+      if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
+      raw(out, u);
+      // A host command with its own F changes the firmware's modal feed (a comment does not: the
+      // engine's header, full of them, may arrive late).
+      if (l.text.substr(0, l.text.find(';')).find('F') != std::string_view::npos) words_.forget_feed();
+      return;
+    case ToolpathLineKind::malformed:
+      note(out, l.line, fmt::format("not used ({}): {}", l.message, l.text));
+      return;
+    case ToolpathLineKind::relative_move:
+      if (!relative_note_done_) {
+        relative_note_done_ = true;
+        note(out, l.line, "G91 relative moves pass through unchanged: they move machine axes, not the part frame");
+      }
+      raw(out, u);
+      words_.forget_pose();
+      words_.forget_feed();
+      return;
+    case ToolpathLineKind::move:
+      return;
+  }
+}
+
+void ToolpathGcodeConverter::non_moving_line(std::string& out, const UnitLine& u) {
+  const ToolpathLine& l = u.line;
+  if (l.has_e && l.e_amount_mm != 0.0) {
+    preamble(out);
+    // Retractions and primes: only the extruder moves, at the host's feed.
+    const double speed = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : profile_.travel.retract_speed_mm_s;
+    extrude_only(out, l.e_text, l.e_amount_mm, speed);
+  } else if (!l.has_e) {
+    // Feed-only or no-op lines pass through: an answer is never emptier than its chunk
+    // needs to be, and the firmware's modal F is tracked again from here.
+    raw(out, u);
+    words_.forget_feed();
+  }
+}
+
+std::size_t ToolpathGcodeConverter::UnitWaypoints::start_of_run_after(const std::vector<UnitLine>& unit,
+                                                                      std::size_t i) const {
+  for (std::size_t k = i + 1; k < unit.size(); ++k) {
+    const ToolpathLine& l = unit[k].line;
+    if (l.kind == ToolpathLineKind::move && !l.moves) continue;
+    if (l.kind == ToolpathLineKind::move || l.kind == ToolpathLineKind::relative_move ||
+        l.kind == ToolpathLineKind::malformed)
+      return start[k];
+    if (l.kind == ToolpathLineKind::layer) return kNone;
+  }
+  return kNone;
+}
+
+void ToolpathGcodeConverter::travel_line(std::string& out, const ToolpathLine& l, std::size_t next,
+                                         const UnitPlan& unit_plan) {
+  // To where the next run starts when it is planned, else the nearest IK solution of the target.
+  std::optional<AxisConfig> target;
+  if (next != kNone && !unit_plan.configs[next].empty()) target = unit_plan.configs[next].front();
+  if (!target) target = nearest_ik(l.to_mm, l.orientation);
+  if (!target) {
+    note(out, l.line, "travel target unreachable on this machine (no IK solution in the axis ranges); skipped");
+    return;
+  }
+  travel(out, *target);
+}
+
+void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine& l, std::size_t a, std::size_t b,
+                                            const UnitPlan& unit_plan) {
+  if (!vertical_note_done_ && !reader_.saw_orientation()) {
+    vertical_note_done_ = true;
+    note(out, l.line, "no I J K nozzle vectors so far: printing with a vertical nozzle (a 3-axis print on this 5-axis machine)");
+  }
+  const auto& configs = unit_plan.configs;
+  if (a == kNone || configs[a].empty() || configs[b].empty()) {
+    ++report_.skipped_segments;
+    const std::size_t bad = (a == kNone || configs[a].empty()) ? a : b;
+    const std::string why =
+        bad != kNone && !unit_plan.unreachable[bad].empty() ? unit_plan.unreachable[bad] : "waypoint not reachable";
+    note(out, l.line, fmt::format("segment not printed: {}", why));
+    if (!l.relative_e) {
+      out += "G92 E" + e_word(l.e_absolute_mm) + "\n";
+    }
+    return;
+  }
+  if (!words_.pose_known() || !pose_of(configs[a].back()).same_words(words_.current())) travel(out, configs[a].back());
+  const WrittenPose to = pose_of(configs[b].front());
+  const WrittenPose& cur = words_.current();
+  double length = (l.to_mm - l.from_mm).norm();
+  length = std::max(length, (to.tip_mm - cur.tip_mm).norm());
+  const double v_host = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : settings_.target_speed_mm_s;
+  const double v = std::clamp(v_host, profile_.tip_speed_min_mm_s, profile_.tip_speed_max_mm_s);
+  const double t = segment_time_s(cur.axes, to.axes, length, v, profile_);
+  write_move(out, "G1", to, l.e_text, t);
+  ++report_.printed_segments;
+  if (configs[b].size() > 1) {
+    // A break: the tip stops here, retracts, lifts, turns and comes back to the same point.
+    const double r = profile_.travel.retract_mm;
+    const double e_back = l.relative_e ? -r : l.e_absolute_mm - r;
+    const double e_fwd = l.relative_e ? r : l.e_absolute_mm;
+    extrude_only(out, e_word(e_back), r, profile_.travel.retract_speed_mm_s);
+    travel(out, configs[b].back());
+    extrude_only(out, e_word(e_fwd), r, profile_.travel.retract_speed_mm_s);
+  }
 }
 
 }  // namespace maam

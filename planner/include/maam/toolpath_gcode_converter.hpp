@@ -77,8 +77,46 @@ class ToolpathGcodeConverter {
     ToolpathLine line;
     bool newline = true;
   };
+  static constexpr std::size_t kNone = std::size_t(-1);
+  //! The unit's extruding runs as a job of one toolpath per run. Waypoint ids run on from the
+  //! earlier units (the collision checkers take an id as its place in the print order).
+  struct UnitWaypoints {
+    PrintJob job;
+    std::size_t base = 0;                 //!< id of the unit's first waypoint; local index = id - base
+    std::vector<std::size_t> line;        //!< local index -> input line
+    std::vector<std::size_t> target;      //!< per unit line: the waypoint its move reaches, or kNone
+    std::vector<std::size_t> start;       //!< per unit line opening a run: the run's start waypoint
+    std::size_t local(std::size_t id) const;  //!< kNone for ids of other units
+    //! The start waypoint of the run a travel at unit line i leads to: the next moving line's, when
+    //! it opens a run.
+    std::size_t start_of_run_after(const std::vector<UnitLine>& unit, std::size_t i) const;
+  };
+  //! What the planner made of the unit, per local waypoint.
+  struct UnitPlan {
+    //! Every occurrence in the trajectory: the arrival, then the resume after a break.
+    std::vector<std::vector<AxisConfig>> configs;
+    std::vector<std::string> unreachable;  //!< the planner's reason, for waypoints not printed
+  };
 
+  //! Plans the collected unit and writes it: waypoints, plan, text.
   void flush_unit(std::string& out);
+  UnitWaypoints collect_waypoints() const;
+  double bead_thickness(const ToolpathLine& l) const;
+  UnitPlan plan_unit(const UnitWaypoints& waypoints);
+  //! Grows the collision model by the unit's runs and hands its checkers to `settings`.
+  void attach_collision(const PrintJob& job, PlannerSettings& settings, std::vector<FastCollisionChecker>& siblings);
+  //! The unit's breaks, singular waypoints and collision counters into the report.
+  void record_plan(const UnitWaypoints& waypoints, const PlanResult& plan_result,
+                   const std::vector<FastCollisionChecker>& siblings);
+  void write_unit(std::string& out, const UnitWaypoints& waypoints, const UnitPlan& unit_plan);
+  static void raw(std::string& out, const UnitLine& u);
+  //! Lines that are not moves: host commands, layer markers, malformed lines, G91 moves.
+  void pass_through(std::string& out, const UnitLine& u);
+  //! A move line that does not move the tip: a retraction, a prime, a feed change.
+  void non_moving_line(std::string& out, const UnitLine& u);
+  void travel_line(std::string& out, const ToolpathLine& l, std::size_t next, const UnitPlan& unit_plan);
+  //! The segment from local waypoint a to b, with its break when the plan has one.
+  void extruding_line(std::string& out, const ToolpathLine& l, std::size_t a, std::size_t b, const UnitPlan& unit_plan);
   void note(std::string& out, std::size_t line, const std::string& message);
   void preamble(std::string& out);
   WrittenPose pose_of(const AxisConfig& q) const;
