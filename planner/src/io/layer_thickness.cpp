@@ -83,6 +83,127 @@ struct Tally {
   std::size_t rays = 0, platform = 0, clamped_low = 0, clamped_high = 0, waypoint_hits = 0;
 };
 
+//! Each layer's <name>.obj in the layer folder, or an empty path where it has none.
+std::vector<std::filesystem::path> find_surface_files(const PrintJob& job, const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> files(job.layers.size());
+  std::error_code ec;
+  if (folder.empty() || !std::filesystem::is_directory(folder, ec)) return files;
+  for (std::size_t i = 0; i < job.layers.size(); ++i) {
+    auto file = folder / (job.layers[i].name + ".obj");
+    if (std::filesystem::is_regular_file(file, ec)) files[i] = std::move(file);
+  }
+  return files;
+}
+
+//! The surfaces loaded in parallel; a broken file is reported first in print order.
+std::vector<TriangleMesh> load_surfaces(const std::vector<std::filesystem::path>& files, unsigned threads) {
+  const std::size_t count = files.size();
+  std::vector<TriangleMesh> meshes(count);
+  std::vector<std::exception_ptr> errors(count);
+  std::atomic<std::size_t> next{0};
+  run_parallel(threads, count, [&](unsigned, std::size_t, std::size_t) {
+    for (std::size_t i; (i = next.fetch_add(1)) < count;) {
+      if (files[i].empty()) continue;
+      try {
+        meshes[i] = load_obj(files[i]);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  });
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
+  return meshes;
+}
+
+RTCGeometry surface_geometry(RTCDevice device, const TriangleMesh& mesh, bool up_axis_y) {
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh.vertices.size()));
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3f p = to_part_frame(mesh.vertices[v], up_axis_y);
+    vertices[3 * v] = p.x();
+    vertices[3 * v + 1] = p.y();
+    vertices[3 * v + 2] = p.z();
+  }
+  auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), mesh.triangles.size()));
+  std::copy_n(mesh.triangles.front().data(), 3 * mesh.triangles.size(), indices);
+  return geometry;
+}
+
+//! A layer without a surface: a sphere of half the bead width about each waypoint, whose centres
+//! go to `points` (a hit then counts to the bead centre rather than to the sphere's skin). Null
+//! when the layer has no waypoint.
+RTCGeometry waypoint_geometry(RTCDevice device, const Layer& layer, std::vector<Vec3>& points) {
+  std::vector<float> radii;
+  for (const auto& path : layer.toolpaths)
+    for (const auto& w : path.waypoints) {
+      points.push_back(w.position_mm);
+      radii.push_back(static_cast<float>(0.5 * w.width_mm));
+    }
+  if (points.empty()) return nullptr;
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                               4 * sizeof(float), points.size()));
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    vertices[4 * v] = static_cast<float>(points[v].x());
+    vertices[4 * v + 1] = static_cast<float>(points[v].y());
+    vertices[4 * v + 2] = static_cast<float>(points[v].z());
+    vertices[4 * v + 3] = radii[v];
+  }
+  return geometry;
+}
+
+//! Distance along -n from the waypoint to the nearest geometry of an earlier layer, or NaN when the
+//! ray meets none (the first layer casts none).
+double ray_thickness(RTCScene scene, LayerContext& context, const Waypoint& w, unsigned layer,
+                     const std::vector<std::vector<Vec3>>& centres, Tally& tally) {
+  if (layer == 0) return std::numeric_limits<double>::quiet_NaN();
+  const Vec3& p = w.position_mm;
+  const Vec3 down = -w.orientation.normalized();
+  RTCRayHit rayhit{};
+  rayhit.ray.org_x = static_cast<float>(p.x());
+  rayhit.ray.org_y = static_cast<float>(p.y());
+  rayhit.ray.org_z = static_cast<float>(p.z());
+  rayhit.ray.dir_x = static_cast<float>(down.x());
+  rayhit.ray.dir_y = static_cast<float>(down.y());
+  rayhit.ray.dir_z = static_cast<float>(down.z());
+  rayhit.ray.tnear = kRayNear_mm;
+  rayhit.ray.tfar = std::numeric_limits<float>::infinity();
+  rayhit.ray.mask = 0xFFFFFFFFu;
+  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  context.layer = layer;
+  rtcIntersect1(scene, &context.base, &rayhit);
+  ++tally.rays;
+  if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::numeric_limits<double>::quiet_NaN();
+  const auto& points = centres[rayhit.hit.geomID];
+  if (points.empty()) return rayhit.ray.tfar;
+  ++tally.waypoint_hits;
+  return (points[rayhit.hit.primID] - p).dot(down);
+}
+
+//! The thickness of a waypoint whose ray met nothing: its height above the platform, along the
+//! ray when it goes down to the plane, else straight down.
+double platform_thickness(const Waypoint& w, double platform_z_mm) {
+  const Vec3 down = -w.orientation.normalized();
+  const double height = w.position_mm.z() - platform_z_mm;
+  return (down.z() < -1e-9 && height >= 0.0) ? height / -down.z() : height;
+}
+
+double clamp_thickness(double thickness, const ThicknessOptions& options, Tally& tally) {
+  if (thickness < options.min_mm) {
+    ++tally.clamped_low;
+    return options.min_mm;
+  }
+  if (thickness > options.max_mm) {
+    ++tally.clamped_high;
+    return options.max_mm;
+  }
+  return thickness;
+}
+
 }  // namespace
 
 ThicknessStats assign_layer_thickness(PrintJob& job, const ThicknessOptions& options, bool up_axis_y) {
@@ -90,88 +211,30 @@ ThicknessStats assign_layer_thickness(PrintJob& job, const ThicknessOptions& opt
   const std::size_t layer_count = job.layers.size();
   ThicknessStats stats;
 
-  // Which layers have a surface file.
-  std::vector<std::filesystem::path> surface_files(layer_count);
-  std::size_t surfaces_found = 0;
-  std::error_code ec;
-  if (!options.layer_folder.empty() && std::filesystem::is_directory(options.layer_folder, ec)) {
-    for (std::size_t i = 0; i < layer_count; ++i) {
-      auto file = options.layer_folder / (job.layers[i].name + ".obj");
-      if (std::filesystem::is_regular_file(file, ec)) {
-        surface_files[i] = std::move(file);
-        ++surfaces_found;
-      }
-    }
-  }
-  const bool use_surfaces = surfaces_found > 0;
+  const std::vector<std::filesystem::path> surface_files = find_surface_files(job, options.layer_folder);
+  const bool use_surfaces =
+      std::any_of(surface_files.begin(), surface_files.end(), [](const auto& f) { return !f.empty(); });
   stats.source = use_surfaces ? "layer_surfaces" : "earlier_waypoints";
+  std::vector<TriangleMesh> meshes = use_surfaces ? load_surfaces(surface_files, threads) : std::vector<TriangleMesh>(layer_count);
 
-  // Load the surfaces in parallel; a broken file is reported first in print order.
-  std::vector<TriangleMesh> meshes(layer_count);
-  if (use_surfaces) {
-    std::vector<std::exception_ptr> errors(layer_count);
-    std::atomic<std::size_t> next{0};
-    run_parallel(threads, layer_count, [&](unsigned, std::size_t, std::size_t) {
-      for (std::size_t i; (i = next.fetch_add(1)) < layer_count;) {
-        if (surface_files[i].empty()) continue;
-        try {
-          meshes[i] = load_obj(surface_files[i]);
-        } catch (...) {
-          errors[i] = std::current_exception();
-        }
-      }
-    });
-    for (const auto& error : errors)
-      if (error) std::rethrow_exception(error);
-  }
-
+  // One geometry per layer, its id the layer's print index: a surface, or the waypoints' spheres.
   Device device(threads);
   Scene scene(device.device);
   rtcSetSceneFlags(scene.scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-
-  // Waypoint centres per layer for layers represented by points, to turn a sphere hit into the
-  // distance along the ray to the bead centre rather than to the sphere's skin.
-  std::vector<std::vector<Vec3>> centres(layer_count);
+  std::vector<std::vector<Vec3>> centres(layer_count);  // per layer represented by waypoints
   for (std::size_t i = 0; i < layer_count; ++i) {
-    const TriangleMesh& mesh = meshes[i];
     RTCGeometry geometry = nullptr;
-    if (!mesh.triangles.empty()) {
-      geometry = rtcNewGeometry(device.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices.size()));
-      for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
-        const Eigen::Vector3f p = to_part_frame(mesh.vertices[v], up_axis_y);
-        vertices[3 * v] = p.x();
-        vertices[3 * v + 1] = p.y();
-        vertices[3 * v + 2] = p.z();
-      }
-      auto* indices = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), mesh.triangles.size()));
-      std::copy_n(mesh.triangles.front().data(), 3 * mesh.triangles.size(), indices);
+    if (!meshes[i].triangles.empty()) {
+      geometry = surface_geometry(device.device, meshes[i], up_axis_y);
       ++stats.surfaces_loaded;
-      stats.triangles += mesh.triangles.size();
+      stats.triangles += meshes[i].triangles.size();
     } else {
       if (use_surfaces) {
         ++stats.fallback_layers;
         stats.missing_surfaces.push_back(job.layers[i].name);
       }
-      auto& points = centres[i];
-      std::vector<float> radii;
-      for (const auto& path : job.layers[i].toolpaths)
-        for (const auto& w : path.waypoints) {
-          points.push_back(w.position_mm);
-          radii.push_back(static_cast<float>(0.5 * w.width_mm));
-        }
-      if (points.empty()) continue;
-      geometry = rtcNewGeometry(device.device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-      auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), points.size()));
-      for (std::size_t v = 0; v < points.size(); ++v) {
-        vertices[4 * v] = static_cast<float>(points[v].x());
-        vertices[4 * v + 1] = static_cast<float>(points[v].y());
-        vertices[4 * v + 2] = static_cast<float>(points[v].z());
-        vertices[4 * v + 3] = radii[v];
-      }
+      geometry = waypoint_geometry(device.device, job.layers[i], centres[i]);
+      if (!geometry) continue;
     }
     rtcCommitGeometry(geometry);
     rtcAttachGeometryByID(scene.scene, geometry, static_cast<unsigned>(i));
@@ -201,49 +264,12 @@ ThicknessStats assign_layer_thickness(PrintJob& job, const ThicknessOptions& opt
     context.base.filter = earlier_layers_only;
     for (std::size_t k = begin; k < end; ++k) {
       Waypoint& w = *items[k].waypoint;
-      const Vec3& p = w.position_mm;
-      const Vec3 down = -w.orientation.normalized();
-      double thickness = std::numeric_limits<double>::quiet_NaN();
-      if (items[k].layer > 0) {
-        RTCRayHit rayhit{};
-        rayhit.ray.org_x = static_cast<float>(p.x());
-        rayhit.ray.org_y = static_cast<float>(p.y());
-        rayhit.ray.org_z = static_cast<float>(p.z());
-        rayhit.ray.dir_x = static_cast<float>(down.x());
-        rayhit.ray.dir_y = static_cast<float>(down.y());
-        rayhit.ray.dir_z = static_cast<float>(down.z());
-        rayhit.ray.tnear = kRayNear_mm;
-        rayhit.ray.tfar = std::numeric_limits<float>::infinity();
-        rayhit.ray.mask = 0xFFFFFFFFu;
-        rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        context.layer = items[k].layer;
-        rtcIntersect1(scene.scene, &context.base, &rayhit);
-        ++tally.rays;
-        if (rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-          const auto& points = centres[rayhit.hit.geomID];
-          if (points.empty()) {
-            thickness = rayhit.ray.tfar;
-          } else {
-            thickness = (points[rayhit.hit.primID] - p).dot(down);
-            ++tally.waypoint_hits;
-          }
-        }
-      }
+      double thickness = ray_thickness(scene.scene, context, w, items[k].layer, centres, tally);
       if (std::isnan(thickness)) {
         ++tally.platform;
-        const double height = p.z() - options.platform_z_mm;
-        // Along the ray when it goes down to the plane, else straight down.
-        thickness = (down.z() < -1e-9 && height >= 0.0) ? height / -down.z() : height;
+        thickness = platform_thickness(w, options.platform_z_mm);
       }
-      if (thickness < options.min_mm) {
-        thickness = options.min_mm;
-        ++tally.clamped_low;
-      } else if (thickness > options.max_mm) {
-        thickness = options.max_mm;
-        ++tally.clamped_high;
-      }
-      w.thickness_mm = thickness;
+      w.thickness_mm = clamp_thickness(thickness, options, tally);
     }
   });
   for (const Tally& tally : tallies) {

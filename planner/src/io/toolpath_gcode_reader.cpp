@@ -61,17 +61,6 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
   ToolpathLine out;
   out.text = text;
   out.line = ++line_;
-  auto finish = [&](ToolpathLine& l) -> ToolpathLine {
-    l.tool = tool_;
-    l.relative_e = relative_e_;
-    l.feed_mm_min = feed_mm_min_;
-    l.e_absolute_mm = e_position_;
-    if (l.kind != ToolpathLineKind::move) {
-      l.from_mm = l.to_mm = position_;
-      l.orientation = l.from_orientation = orientation_;
-    }
-    return l;
-  };
   std::string_view body = text;
   while (!body.empty() && gcode_space(body.front())) body.remove_prefix(1);
   if (body.starts_with(";LAYER:")) {
@@ -96,52 +85,62 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
   const std::string problem = parse_words(code, w);
   if (!problem.empty()) {
     if (!motion && letter != 'G') return finish(out);  // T and M lines may carry free words; leave them be
-    out.kind = ToolpathLineKind::malformed;
-    out.message = problem;
-    return finish(out);
+    return finish(malformed(out, problem));
   }
+  if (modal) read_modal(letter, number, w, out);
+  else read_motion(number, w, out);
+  return finish(out);
+}
+
+ToolpathLine& ToolpathGcodeReader::malformed(ToolpathLine& l, std::string message) {
+  l.kind = ToolpathLineKind::malformed;
+  l.message = std::move(message);
+  return l;
+}
+
+ToolpathLine ToolpathGcodeReader::finish(ToolpathLine& l) const {
+  l.tool = tool_;
+  l.relative_e = relative_e_;
+  l.feed_mm_min = feed_mm_min_;
+  l.e_absolute_mm = e_position_;
+  if (l.kind != ToolpathLineKind::move) {
+    l.from_mm = l.to_mm = position_;
+    l.orientation = l.from_orientation = orientation_;
+  }
+  return l;
+}
+
+void ToolpathGcodeReader::read_modal(char letter, int number, const GcodeWords& w, ToolpathLine& out) {
   if (letter == 'T') {
     if (w.get('T') < 0 || w.get('T') != std::floor(w.get('T')) || w.get('T') > 99) {
-      out.kind = ToolpathLineKind::malformed;
-      out.message = "tool number must be a small non-negative integer";
-      return finish(out);
+      malformed(out, "tool number must be a small non-negative integer");
+      return;
     }
     tool_ = int(w.get('T'));
-    return finish(out);
-  }
-  if (letter == 'M') {
+  } else if (letter == 'M') {
     relative_e_ = number == 83;
-    return finish(out);
-  }
-  if (number == 90 || number == 91) {
+  } else if (number == 90 || number == 91) {
     relative_xyz_ = number == 91;
-    return finish(out);
+  } else if (number == 2 || number == 3) {
+    malformed(out, "G2/G3 arcs cannot carry a nozzle orientation; write G1 segments");
+  } else if (w.has('X') || w.has('Y') || w.has('Z')) {  // G92
+    malformed(out, "G92 on X/Y/Z would shift the part frame; only G92 E is supported");
+  } else if (w.has('E')) {
+    e_position_ = w.get('E');
   }
-  if (number == 2 || number == 3) {
-    out.kind = ToolpathLineKind::malformed;
-    out.message = "G2/G3 arcs cannot carry a nozzle orientation; write G1 segments";
-    return finish(out);
-  }
-  if (number == 92) {
-    if (w.has('X') || w.has('Y') || w.has('Z')) {
-      out.kind = ToolpathLineKind::malformed;
-      out.message = "G92 on X/Y/Z would shift the part frame; only G92 E is supported";
-      return finish(out);
-    }
-    if (w.has('E')) e_position_ = w.get('E');
-    return finish(out);
-  }
+}
+
+void ToolpathGcodeReader::read_motion(int number, const GcodeWords& w, ToolpathLine& out) {
   if (w.has('F')) {
     if (!(w.get('F') > 0.0)) {
-      out.kind = ToolpathLineKind::malformed;
-      out.message = "feed F must be positive";
-      return finish(out);
+      malformed(out, "feed F must be positive");
+      return;
     }
     feed_mm_min_ = w.get('F');
   }
   if (relative_xyz_) {
     out.kind = ToolpathLineKind::relative_move;
-    return finish(out);
+    return;
   }
   out.kind = ToolpathLineKind::move;
   out.rapid = number == 0;
@@ -156,9 +155,8 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
     // Absent components of a written vector are zero: the words give the whole vector.
     const Vec3 v(w.has('I') ? w.get('I') : 0.0, w.has('J') ? w.get('J') : 0.0, w.has('K') ? w.get('K') : 0.0);
     if (!(v.norm() > 1e-9)) {
-      out.kind = ToolpathLineKind::malformed;
-      out.message = "I J K give a zero-length nozzle vector";
-      return finish(out);
+      malformed(out, "I J K give a zero-length nozzle vector");
+      return;
     }
     n = v.normalized();
     out.has_orientation_word = true;
@@ -176,7 +174,6 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
   out.orientation = n;
   position_ = to;
   orientation_ = n;
-  return finish(out);
 }
 
 PrintJob read_toolpath_gcode(std::string_view text, const ToolpathGcodeJobOptions& options) {

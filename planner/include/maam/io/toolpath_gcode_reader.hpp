@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "maam/geometry.hpp"
+#include "maam/io/gcode_words.hpp"
 #include "maam/waypoint.hpp"
 
 namespace maam {
@@ -61,6 +62,15 @@ class ToolpathGcodeReader {
   bool saw_orientation() const { return saw_orientation_; }
 
  private:
+  //! Marks the line malformed with what is wrong.
+  static ToolpathLine& malformed(ToolpathLine& l, std::string message);
+  //! The modal state the line ends in, copied onto it.
+  ToolpathLine finish(ToolpathLine& l) const;
+  //! T, M82/M83, G90/G91, G92, and the G2/G3 the dialect refuses.
+  void read_modal(char letter, int number, const GcodeWords& w, ToolpathLine& out);
+  //! G0/G1: the new tip position and nozzle axis, E and F.
+  void read_motion(int number, const GcodeWords& w, ToolpathLine& out);
+
   Vec3 position_ = Vec3::Zero();
   Vec3 orientation_ = Vec3::UnitZ();
   bool relative_e_ = false;               // firmwares start in M82
