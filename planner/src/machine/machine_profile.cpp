@@ -657,45 +657,34 @@ MachineProfile load_machine_profile(const fs::path& file) {
 
 namespace {
 
-MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std::vector<Problem>& problems) {
-  const std::string file_name = absolute_file.string();
-  const Field root(&file_name, &json, "", "");
-  // Each section is read on its own, so one broken section does not hide the problems of the
-  // next; a check across sections runs only when the sections it reads were fine.
-  auto attempt = [&](const auto& read) {
+//! Runs each section's reader on its own, so one broken section does not hide the problems of
+//! the next: its InputError becomes a problem naming the field. Returns whether it read cleanly.
+class SectionAttempt {
+ public:
+  SectionAttempt(const std::string& file_name, std::vector<Problem>& problems)
+      : file_name_(file_name), problems_(problems) {}
+
+  template <class Read>
+  bool operator()(const Read& read) const {
     try {
       read();
       return true;
     } catch (const InputError& e) {
       const std::string& where = e.where();
-      const std::string prefix = file_name + ": ";
-      problems.push_back({where.starts_with(prefix) ? where.substr(prefix.size()) : where,
-                          std::string(e.what()).substr(where.size() + 2)});
+      const std::string prefix = file_name_ + ": ";
+      problems_.push_back({where.starts_with(prefix) ? where.substr(prefix.size()) : where,
+                           std::string(e.what()).substr(where.size() + 2)});
       return false;
     }
-  };
+  }
 
-  MachineProfile m;
-  m.source = absolute_file;
-  attempt([&] {
-    root.only_keys({"schema_version", "name", "description", "kinematics", "tools", "support_tool", "planner",
-                    "extrusion", "platform", "head", "machine_parts", "gcode", "travel"});
-  });
-  attempt([&] {
-    const int version = root["schema_version"].integer(0, std::numeric_limits<int>::max());
-    if (version != kSchemaVersion)
-      root["schema_version"].fail("schema version " + std::to_string(version) + " is not supported; this build reads " +
-                                  std::to_string(kSchemaVersion));
-  });
-  attempt([&] { m.name = root["name"].string(); });
-  attempt([&] { m.description = root["description"].string_or(""); });
+ private:
+  const std::string& file_name_;
+  std::vector<Problem>& problems_;
+};
 
-  const bool kinematics_ok = attempt([&] { read_kinematics(root["kinematics"], m); });
-  attempt([&] { read_tools(root, m); });
-  attempt([&] { read_planner(root["planner"], m); });
-  attempt([&] { read_extrusion(root["extrusion"], m); });
-
-  const fs::path folder = absolute_file.parent_path();
+//! The platform, the head and the further machine parts; true when the platform's height read.
+bool read_machine_meshes(const Field& root, const fs::path& folder, MachineProfile& m, const SectionAttempt& attempt) {
   const Field platform = root["platform"];
   const bool platform_ok = attempt([&] {
     platform.only_keys({"top_z_mm", "mesh"});
@@ -724,27 +713,59 @@ MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std
         m.machine_parts.push_back(std::move(out));
       }
     });
+  return platform_ok;
+}
 
+//! RepRapFirmware counts an axis in the feed distance only when it is declared linear (M584 S0),
+//! the default for U, V, W; A, B, C default to rotational and would change what F means.
+void check_rrf_letters(const Field& root, const MachineProfile& m, const SectionAttempt& attempt) {
+  if (m.dialect != Dialect::rrf_combined) return;
+  for (std::size_t i = 0; i < 2; ++i)
+    attempt([&] {
+      if (std::string_view("UVW").find(m.rotary[i].letter) == std::string_view::npos)
+        root["kinematics"]["rotary_axes"].elements(2, 2, "rotary axes")[i]["letter"].fail(
+            std::string("rrf_combined needs the rotaries on U, V or W (RepRapFirmware declares those linear, so F "
+                        "covers them); \"") + m.rotary[i].letter + "\" is rotational there: use U, V or W, or dialect rs274");
+    });
+}
+
+MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std::vector<Problem>& problems) {
+  const std::string file_name = absolute_file.string();
+  const Field root(&file_name, &json, "", "");
+  // A check across sections runs only when the sections it reads were fine.
+  const SectionAttempt attempt(file_name, problems);
+
+  MachineProfile m;
+  m.source = absolute_file;
+  attempt([&] {
+    root.only_keys({"schema_version", "name", "description", "kinematics", "tools", "support_tool", "planner",
+                    "extrusion", "platform", "head", "machine_parts", "gcode", "travel"});
+  });
+  attempt([&] {
+    const int version = root["schema_version"].integer(0, std::numeric_limits<int>::max());
+    if (version != kSchemaVersion)
+      root["schema_version"].fail("schema version " + std::to_string(version) + " is not supported; this build reads " +
+                                  std::to_string(kSchemaVersion));
+  });
+  attempt([&] { m.name = root["name"].string(); });
+  attempt([&] { m.description = root["description"].string_or(""); });
+
+  const bool kinematics_ok = attempt([&] { read_kinematics(root["kinematics"], m); });
+  attempt([&] { read_tools(root, m); });
+  attempt([&] { read_planner(root["planner"], m); });
+  attempt([&] { read_extrusion(root["extrusion"], m); });
+  const bool platform_ok = read_machine_meshes(root, absolute_file.parent_path(), m, attempt);
   const bool gcode_ok = attempt([&] { read_gcode(root["gcode"], m); });
   if (kinematics_ok) attempt([&] { read_travel(root["travel"], m); });
 
-  // RepRapFirmware counts an axis in the feed distance only when it is declared linear (M584 S0),
-  // the default for U, V, W; A, B, C default to rotational and would change what F means.
-  if (kinematics_ok && gcode_ok && m.dialect == Dialect::rrf_combined)
-    for (std::size_t i = 0; i < 2; ++i)
-      attempt([&] {
-        if (std::string_view("UVW").find(m.rotary[i].letter) == std::string_view::npos)
-          root["kinematics"]["rotary_axes"].elements(2, 2, "rotary axes")[i]["letter"].fail(
-              std::string("rrf_combined needs the rotaries on U, V or W (RepRapFirmware declares those linear, so F "
-                          "covers them); \"") + m.rotary[i].letter + "\" is rotational there: use U, V or W, or dialect rs274");
-      });
+  if (kinematics_ok && gcode_ok) check_rrf_letters(root, m, attempt);
   // The part stands on the platform: its origin cannot lie below the platform surface.
   if (kinematics_ok && platform_ok && m.platform_top_part_z_mm() > 1e-9)
     attempt([&] {
-      platform["top_z_mm"].fail("the platform top (" + format_number(m.platform_top_z_mm) +
-                                " mm) is above the part origin (/kinematics/part_origin_mm z = " +
-                                format_number(m.part_origin_mm.z()) +
-                                " mm); put the part origin on or just above the platform surface");
+      root["platform"]["top_z_mm"].fail("the platform top (" + format_number(m.platform_top_z_mm) +
+                                        " mm) is above the part origin (/kinematics/part_origin_mm z = " +
+                                        format_number(m.part_origin_mm.z()) +
+                                        " mm); put the part origin on or just above the platform surface");
     });
   return m;
 }

@@ -16,10 +16,8 @@ std::string vec(const Vec3& v) { return fmt::format("[{:g}, {:g}, {:g}]", v.x(),
 
 const char* side_name(AxisSide s) { return s == AxisSide::table ? "table" : "head"; }
 
-}  // namespace
-
-std::string describe_profile(const MachineProfile& m) {
-  std::string out;
+//! Every resolved value of the profile with its unit.
+void describe_values(const MachineProfile& m, std::string& out) {
   auto line = [&out](const std::string& s) { out += s + "\n"; };
   line(fmt::format("name: {}", m.name));
   line(fmt::format("file: {}", m.source.string()));
@@ -63,7 +61,11 @@ std::string describe_profile(const MachineProfile& m) {
   line(fmt::format("travel: retract {:g} mm at {:g} mm/s, lift {:g} mm, speed {:g} mm/s, safe z {:g} mm, reorient above {:g} deg",
                    m.travel.retract_mm, m.travel.retract_speed_mm_s, m.travel.lift_mm, m.travel.travel_speed_mm_s,
                    m.travel.safe_z_mm, rad_to_deg(m.travel.reorient_threshold_rad)));
+}
 
+//! What follows from the values: tip-speed range, volume rates, workspace, the singular cone.
+void describe_derived(const MachineProfile& m, std::string& out) {
+  auto line = [&out](const std::string& s) { out += s + "\n"; };
   line("derived:");
   // The tip can never outrun the slowest linear axis on a straight move of it alone.
   double slowest_mm_s = std::numeric_limits<double>::infinity();
@@ -105,6 +107,14 @@ std::string describe_profile(const MachineProfile& m) {
   // A half-turn of the singular axis at its top speed: the slowest reorientation a singular
   // region can force between two waypoints.
   line(fmt::format("  half a turn of {} takes {:.3f} s at its top speed", c_axis.letter, kPi / c_axis.max_speed_rad_s));
+}
+
+}  // namespace
+
+std::string describe_profile(const MachineProfile& m) {
+  std::string out;
+  describe_values(m, out);
+  describe_derived(m, out);
   return out;
 }
 
@@ -154,33 +164,29 @@ struct Shape {
   double depth = 0.0;
 };
 
-}  // namespace
+struct AxisLine {
+  Vec3 a, b;
+  char letter;
+};
 
-std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
-  const KinematicChain chain = m.chain();
-  // The platform mesh is given at the zero pose: the table axes carry it.
-  const Eigen::Isometry3d table = chain.part_to_machine(q.rotary_rad) * Eigen::Translation3d(-m.part_origin_mm);
-  const Eigen::Isometry3d head = chain.head_to_machine(q);
-  const TriangleMesh platform_mesh = load_obj(m.platform_mesh);
-  const TriangleMesh head_mesh = load_obj(m.head_mesh);
-  std::vector<std::pair<TriangleMesh, bool>> parts;
-  for (const MachineProfile::Part& part : m.machine_parts) parts.emplace_back(load_obj(part.mesh), part.on_table);
+//! A mesh placed in the machine frame, as seen from the view: faces towards the viewer only.
+struct PlacedMesh {
+  const TriangleMesh* mesh;
+  Eigen::Isometry3d to_machine;
+  const char* fill;
+};
 
-  const View views[] = {{"front (looking along +Y)", 0, 2, -Vec3::UnitY()}, {"side (looking along -X)", 1, 2, Vec3::UnitX()}};
-  constexpr double kPanel = 420.0, kMargin = 30.0;
-  std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
-      "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
-      2 * kPanel, kPanel + 40, 2 * kPanel, kPanel + 40);
-  std::string pose_text;
-  for (int i = 0; i < 3; ++i) pose_text += fmt::format("{}={:g} ", m.linear[i].letter, q.linear_mm[i]);
-  for (int i = 0; i < 2; ++i) pose_text += fmt::format("{}={:g} ", m.rotary[i].letter, rad_to_deg(q.rotary_rad[i]));
-  svg += fmt::format("<text x=\"10\" y=\"{:.0f}\">{} - {} - pose {}(mm, deg)</text>\n", kPanel + 30, m.name,
-                     m.configuration, pose_text);
+//! What a pose puts where, in the machine frame.
+struct Scene {
+  std::vector<PlacedMesh> meshes;
+  std::vector<AxisLine> axis_lines;
+  Vec3 tip = Vec3::Zero();
+  Eigen::Isometry3d part = Eigen::Isometry3d::Identity();  //!< part frame to machine frame
+};
 
-  // Rotary axis lines where the chain puts them: a table axis moves with the table axes before
-  // it, a head axis with the carriage and the head axes before it.
-  struct AxisLine { Vec3 a, b; char letter; };
+//! Rotary axis lines where the chain puts them: a table axis moves with the table axes before it,
+//! a head axis with the carriage and the head axes before it.
+std::vector<AxisLine> rotary_axis_lines(const MachineProfile& m, const AxisConfig& q) {
   std::vector<AxisLine> axis_lines;
   Eigen::Isometry3d carrier_table = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d carrier_head = Eigen::Isometry3d::Identity();
@@ -197,74 +203,108 @@ std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
     turn.translate(-axis.pivot_mm);
     (axis.side == AxisSide::table ? carrier_table : carrier_head) = carrier * turn;
   }
-  const Vec3 offset = m.tools.empty() ? Vec3::Zero() : m.tools[0].offset_mm;
-  const Vec3 tip = head * offset;
-  const Eigen::Isometry3d part = chain.part_to_machine(q.rotary_rad);
+  return axis_lines;
+}
 
-  for (int v = 0; v < 2; ++v) {
-    const View& view = views[v];
-    std::vector<Shape> shapes;
-    auto add_mesh = [&](const TriangleMesh& mesh, const Eigen::Isometry3d& t, const char* fill) {
-      for (const auto& tri : mesh.triangles) {
-        Shape s;
-        for (int k = 0; k < 3; ++k) s.corners.push_back(t * mesh.vertices[tri[std::size_t(k)]].cast<double>());
-        const Vec3 normal = (s.corners[1] - s.corners[0]).cross(s.corners[2] - s.corners[0]);
-        if (normal.dot(view.toward_viewer) <= 0.0) continue;  // faces away
-        s.fill = fill;
-        s.depth = (s.corners[0] + s.corners[1] + s.corners[2]).dot(view.toward_viewer) / 3.0;
-        shapes.push_back(std::move(s));
-      }
-    };
-    add_mesh(platform_mesh, table, "#9fb7d0");
-    add_mesh(head_mesh, head, "#f0b04a");
-    for (const auto& [mesh, on_table] : parts) add_mesh(mesh, on_table ? table : Eigen::Isometry3d::Identity(), "#b0b0b0");
-    std::stable_sort(shapes.begin(), shapes.end(), [](const Shape& a, const Shape& b) { return a.depth < b.depth; });
+//! The faces that look towards the viewer, back to front.
+std::vector<Shape> visible_faces(const Scene& scene, const View& view) {
+  std::vector<Shape> shapes;
+  for (const PlacedMesh& placed : scene.meshes)
+    for (const auto& tri : placed.mesh->triangles) {
+      Shape s;
+      for (int k = 0; k < 3; ++k) s.corners.push_back(placed.to_machine * placed.mesh->vertices[tri[std::size_t(k)]].cast<double>());
+      const Vec3 normal = (s.corners[1] - s.corners[0]).cross(s.corners[2] - s.corners[0]);
+      if (normal.dot(view.toward_viewer) <= 0.0) continue;  // faces away
+      s.fill = placed.fill;
+      s.depth = (s.corners[0] + s.corners[1] + s.corners[2]).dot(view.toward_viewer) / 3.0;
+      shapes.push_back(std::move(s));
+    }
+  std::stable_sort(shapes.begin(), shapes.end(), [](const Shape& a, const Shape& b) { return a.depth < b.depth; });
+  return shapes;
+}
 
-    double min_r = std::numeric_limits<double>::infinity(), max_r = -min_r, min_u = min_r, max_u = -min_r;
-    auto grow = [&](const Vec3& p) {
-      min_r = std::min(min_r, p[view.right]);
-      max_r = std::max(max_r, p[view.right]);
-      min_u = std::min(min_u, p[view.up]);
-      max_u = std::max(max_u, p[view.up]);
-    };
-    for (const Shape& s : shapes) for (const Vec3& c : s.corners) grow(c);
-    for (const AxisLine& a : axis_lines) { grow(a.a); grow(a.b); }
-    grow(tip);
-    const double scale = (kPanel - 2 * kMargin) / std::max({max_r - min_r, max_u - min_u, 1.0});
-    const double x0 = v * kPanel + kMargin, y0 = kPanel - kMargin;
-    auto px = [&](const Vec3& p) {
-      return std::pair<double, double>{x0 + (p[view.right] - min_r) * scale, y0 - (p[view.up] - min_u) * scale};
-    };
-    svg += fmt::format("<text x=\"{:.0f}\" y=\"18\">{}</text>\n", x0, view.title);
-    svg += "<g stroke=\"#304050\" stroke-width=\"0.2\" stroke-opacity=\"0.5\" stroke-linejoin=\"round\">\n";
-    for (const Shape& s : shapes) {
-      svg += "<polygon points=\"";
-      for (const Vec3& c : s.corners) {
-        const auto [x, y] = px(c);
-        svg += fmt::format("{:.2f},{:.2f} ", x, y);
-      }
-      svg += fmt::format("\" fill=\"{}\"/>\n", s.fill);
+constexpr double kPanel = 420.0, kMargin = 30.0;
+
+//! Panel `v` of the picture: the faces, the rotary axes, the part frame's axes and the tip.
+void draw_view(std::string& svg, const Scene& scene, const View& view, int v) {
+  const std::vector<Shape> shapes = visible_faces(scene, view);
+  double min_r = std::numeric_limits<double>::infinity(), max_r = -min_r, min_u = min_r, max_u = -min_r;
+  auto grow = [&](const Vec3& p) {
+    min_r = std::min(min_r, p[view.right]);
+    max_r = std::max(max_r, p[view.right]);
+    min_u = std::min(min_u, p[view.up]);
+    max_u = std::max(max_u, p[view.up]);
+  };
+  for (const Shape& s : shapes) for (const Vec3& c : s.corners) grow(c);
+  for (const AxisLine& a : scene.axis_lines) { grow(a.a); grow(a.b); }
+  grow(scene.tip);
+  const double scale = (kPanel - 2 * kMargin) / std::max({max_r - min_r, max_u - min_u, 1.0});
+  const double x0 = v * kPanel + kMargin, y0 = kPanel - kMargin;
+  auto px = [&](const Vec3& p) {
+    return std::pair<double, double>{x0 + (p[view.right] - min_r) * scale, y0 - (p[view.up] - min_u) * scale};
+  };
+  svg += fmt::format("<text x=\"{:.0f}\" y=\"18\">{}</text>\n", x0, view.title);
+  svg += "<g stroke=\"#304050\" stroke-width=\"0.2\" stroke-opacity=\"0.5\" stroke-linejoin=\"round\">\n";
+  for (const Shape& s : shapes) {
+    svg += "<polygon points=\"";
+    for (const Vec3& c : s.corners) {
+      const auto [x, y] = px(c);
+      svg += fmt::format("{:.2f},{:.2f} ", x, y);
     }
-    svg += "</g>\n";
-    for (const AxisLine& a : axis_lines) {
-      const auto [xa, ya] = px(a.a);
-      const auto [xb, yb] = px(a.b);
-      svg += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"#c0392b\" "
-                         "stroke-width=\"1.5\" stroke-dasharray=\"6 3\"/>\n<text x=\"{:.2f}\" y=\"{:.2f}\" fill=\"#c0392b\">{}</text>\n",
-                         xa, ya, xb, yb, xb + 4, yb, a.letter);
-    }
-    // Part frame axes at its origin: where the toolpath's (0, 0, 0) is on the platform.
-    const Vec3 origin = part * Vec3::Zero();
-    const char* colours[] = {"#d35400", "#27ae60", "#2980b9"};
-    for (int k = 0; k < 3; ++k) {
-      const auto [xa, ya] = px(origin);
-      const auto [xb, yb] = px(part * (20.0 * Vec3::Unit(k)));
-      svg += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"{}\" stroke-width=\"2\"/>\n",
-                         xa, ya, xb, yb, colours[k]);
-    }
-    const auto [xt, yt] = px(tip);
-    svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"#c0392b\"/>\n", xt, yt);
+    svg += fmt::format("\" fill=\"{}\"/>\n", s.fill);
   }
+  svg += "</g>\n";
+  for (const AxisLine& a : scene.axis_lines) {
+    const auto [xa, ya] = px(a.a);
+    const auto [xb, yb] = px(a.b);
+    svg += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"#c0392b\" "
+                       "stroke-width=\"1.5\" stroke-dasharray=\"6 3\"/>\n<text x=\"{:.2f}\" y=\"{:.2f}\" fill=\"#c0392b\">{}</text>\n",
+                       xa, ya, xb, yb, xb + 4, yb, a.letter);
+  }
+  // Part frame axes at its origin: where the toolpath's (0, 0, 0) is on the platform.
+  const Vec3 origin = scene.part * Vec3::Zero();
+  const char* colours[] = {"#d35400", "#27ae60", "#2980b9"};
+  for (int k = 0; k < 3; ++k) {
+    const auto [xa, ya] = px(origin);
+    const auto [xb, yb] = px(scene.part * (20.0 * Vec3::Unit(k)));
+    svg += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"{}\" stroke-width=\"2\"/>\n",
+                       xa, ya, xb, yb, colours[k]);
+  }
+  const auto [xt, yt] = px(scene.tip);
+  svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"#c0392b\"/>\n", xt, yt);
+}
+
+}  // namespace
+
+std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
+  const KinematicChain chain = m.chain();
+  // The platform mesh is given at the zero pose: the table axes carry it.
+  const Eigen::Isometry3d table = chain.part_to_machine(q.rotary_rad) * Eigen::Translation3d(-m.part_origin_mm);
+  const Eigen::Isometry3d head = chain.head_to_machine(q);
+  const TriangleMesh platform_mesh = load_obj(m.platform_mesh);
+  const TriangleMesh head_mesh = load_obj(m.head_mesh);
+  std::vector<std::pair<TriangleMesh, bool>> parts;
+  for (const MachineProfile::Part& part : m.machine_parts) parts.emplace_back(load_obj(part.mesh), part.on_table);
+  Scene scene;
+  scene.meshes.push_back({&platform_mesh, table, "#9fb7d0"});
+  scene.meshes.push_back({&head_mesh, head, "#f0b04a"});
+  for (const auto& [mesh, on_table] : parts)
+    scene.meshes.push_back({&mesh, on_table ? table : Eigen::Isometry3d::Identity(), "#b0b0b0"});
+  scene.axis_lines = rotary_axis_lines(m, q);
+  scene.tip = head * (m.tools.empty() ? Vec3::Zero() : m.tools[0].offset_mm);
+  scene.part = chain.part_to_machine(q.rotary_rad);
+
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
+      "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+      2 * kPanel, kPanel + 40, 2 * kPanel, kPanel + 40);
+  std::string pose_text;
+  for (int i = 0; i < 3; ++i) pose_text += fmt::format("{}={:g} ", m.linear[i].letter, q.linear_mm[i]);
+  for (int i = 0; i < 2; ++i) pose_text += fmt::format("{}={:g} ", m.rotary[i].letter, rad_to_deg(q.rotary_rad[i]));
+  svg += fmt::format("<text x=\"10\" y=\"{:.0f}\">{} - {} - pose {}(mm, deg)</text>\n", kPanel + 30, m.name,
+                     m.configuration, pose_text);
+  const View views[] = {{"front (looking along +Y)", 0, 2, -Vec3::UnitY()}, {"side (looking along -X)", 1, 2, Vec3::UnitX()}};
+  for (int v = 0; v < 2; ++v) draw_view(svg, scene, views[v], v);
   svg += "</svg>\n";
   return svg;
 }
