@@ -20,15 +20,18 @@ int main(int argc, char** argv) {
   app.add_option("--models", shared, "folder holding the reference models");
   CLI11_PARSE(app, argc, argv);
 
-  std::puts("| model | whole run [s] | plan [s] | pose checks | decided by Embree | to FCL | rays | needing variants | unavoidable |");
-  std::puts("|---|---|---|---|---|---|---|---|---|");
+  std::puts("| model | whole run [s] | plan [s] | pose checks | decided by Embree | by face planes | by platform test "
+            "| to FCL | rays | needing variants | unavoidable |");
+  std::puts("|---|---|---|---|---|---|---|---|---|---|---|");
   maam::bench::run_reference_models(
       shared, repeat, "maam-bench-collision", [](maam::PipelineOptions& o) { o.compare_baseline = false; }, nullptr,
       [](const maam::bench::ReferenceModel& m, double wall_s, const nlohmann::json& report) {
         const auto& c = report["collision"];
-        std::puts(fmt::format("| {} | {:.2f} | {:.2f} | {} | {:.1f}% | {} | {} | {} | {} |", m.name, wall_s,
+        std::puts(fmt::format("| {} | {:.2f} | {:.2f} | {} | {:.1f}% | {} | {} | {} | {} | {} | {} |", m.name, wall_s,
                               report["timings_s"]["plan"].get<double>(), c["pose_checks"].get<std::size_t>(),
                               100.0 * c["poses_decided_early_share"].get<double>(),
+                              c["poses_free_by_face_planes"].get<std::size_t>(),
+                              c["poses_colliding_by_platform_test"].get<std::size_t>(),
                               c["poses_passed_to_fcl"].get<std::size_t>(), c["rays_cast"].get<std::size_t>(),
                               c["waypoints_needing_variants"].get<std::size_t>(), c["unavoidable"].get<std::size_t>())
                       .c_str());

@@ -48,7 +48,8 @@ TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
     const PipelineResult other = run_pipeline(t);
     EXPECT_EQ(other.gcode, r.gcode) << threads << " threads";
     const auto oc = nlohmann::json::parse(other.report_json)["collision"];
-    for (const char* key : {"pose_checks", "edge_checks", "rays_cast", "poses_passed_to_fcl"})
+    for (const char* key : {"pose_checks", "edge_checks", "rays_cast", "poses_free_by_face_planes",
+                            "poses_colliding_by_platform_test", "poses_passed_to_fcl"})
       EXPECT_EQ(oc[key], c[key]) << key << ", " << threads << " threads";
   }
 

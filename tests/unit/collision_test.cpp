@@ -266,8 +266,8 @@ TEST(CollisionCheckers, FastAgreesWithBruteForceOnRandomPosesAndEdges) {
   EXPECT_GT(st.rays_cast, 0u);
   EXPECT_GT(st.decided_free_early + st.decided_colliding_early, 0u);
   std::printf("fast checker: %zu poses, %zu free early, %zu colliding early, %zu to FCL (%zu colliding), %zu rays\n",
-              st.pose_checks, st.decided_free_early, st.decided_colliding_early, st.passed_exact,
-              st.confirmed_colliding, st.rays_cast);
+              st.pose_checks, st.decided_free_early, st.decided_colliding_early, st.passed_to_fcl,
+              st.confirmed_colliding_by_fcl, st.rays_cast);
 }
 
 }  // namespace

@@ -435,14 +435,14 @@ struct FastCollisionChecker::Impl {
     const HeadShape& shape = *shapes[shape_id];
     const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
     if (frame_clear(to_machine * shape.centre_mm, shape.bounding_radius_mm)) return true;
-    ++stats.passed_exact;
+    ++stats.passed_to_fcl;
     const fcl::Convexd& head = *convexes[shape_id];
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     if (fcl::collide(&head, fcl::Transform3d(to_machine.matrix()), frame_mesh.get(), fcl::Transform3d::Identity(),
                      request, result) == 0)
       return true;
-    ++stats.confirmed_colliding;
+    ++stats.confirmed_colliding_by_fcl;
     return false;
   }
 
@@ -465,24 +465,27 @@ struct FastCollisionChecker::Impl {
     // Near material the pose is most often free: screen the obstacles first, so rays and FCL
     // see only beads no face plane of the head separates from it. The platform's triangles get
     // the exact test itself (few reach the window).
-    ++stats.passed_exact;
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     for (const auto* t : w.triangles)
       if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2])) {
-        ++stats.confirmed_colliding;
+        ++stats.decided_by_platform;
         return false;
       }
     // The query kept only beads within the sphere: the face planes are what is left to try.
     std::vector<const Bead*> near;
     for (const Bead* b : w.beads)
       if (!beyond_a_face(shape.hull, placed(*b, to_head))) near.push_back(b);
-    if (near.empty()) return true;
+    if (near.empty()) {
+      ++stats.decided_free_by_planes;
+      return true;
+    }
     if (ray_proves_collision(stats, shape, rays[shape_id], to_part, limit)) {
       ++stats.decided_colliding_early;
       return false;
     }
+    ++stats.passed_to_fcl;
     if (fcl_collides(shape_id, to_part, near, true)) {
-      ++stats.confirmed_colliding;
+      ++stats.confirmed_colliding_by_fcl;
       return false;
     }
     return true;

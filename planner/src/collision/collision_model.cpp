@@ -16,8 +16,10 @@ CollisionStats& CollisionStats::operator+=(const CollisionStats& o) {
   decided_free_early += o.decided_free_early;
   decided_colliding_early += o.decided_colliding_early;
   edges_free_early += o.edges_free_early;
-  passed_exact += o.passed_exact;
-  confirmed_colliding += o.confirmed_colliding;
+  decided_free_by_planes += o.decided_free_by_planes;
+  decided_by_platform += o.decided_by_platform;
+  passed_to_fcl += o.passed_to_fcl;
+  confirmed_colliding_by_fcl += o.confirmed_colliding_by_fcl;
   return *this;
 }
 

@@ -39,8 +39,11 @@ struct CollisionStats {
   std::size_t decided_free_early = 0;     //!< poses proven free by the distance query
   std::size_t decided_colliding_early = 0;  //!< poses proven colliding by a ray hit
   std::size_t edges_free_early = 0;       //!< whole edges proven free by one distance query
-  std::size_t passed_exact = 0;           //!< poses handed to the exact stage (FCL)
-  std::size_t confirmed_colliding = 0;    //!< of those, found colliding
+  //! Poses near material that the head's face planes prove free (no bead left to test).
+  std::size_t decided_free_by_planes = 0;
+  std::size_t decided_by_platform = 0;    //!< poses proven colliding by the exact platform-triangle test
+  std::size_t passed_to_fcl = 0;          //!< poses handed to FCL (the beads near the head, the frame parts)
+  std::size_t confirmed_colliding_by_fcl = 0;  //!< of those, found colliding
   CollisionStats& operator+=(const CollisionStats& o);
 };
 
