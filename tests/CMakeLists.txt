@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test binary over unit, property, end-to-end and reference-data tests.
-file(GLOB MAAM_TEST_SOURCES CONFIGURE_DEPENDS
+file(GLOB_RECURSE MAAM_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.cpp
