@@ -19,6 +19,12 @@ target_compile_definitions(maam_tests PRIVATE
   MAAM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 gtest_discover_tests(maam_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 
+# The planner's stages include only what their READMEs allow.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layout.stage_includes
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_stage_includes.py ${PROJECT_SOURCE_DIR}/planner)
+set_tests_properties(layout.stage_includes PROPERTIES PASS_REGULAR_EXPRESSION ", 0 not allowed")
+
 # The command line itself: the bundled sample end to end, and clear errors for bad invocations.
 add_test(NAME cli.sample_end_to_end
   COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --machine reference_platform_bc
