@@ -117,7 +117,8 @@ struct LoadedMachine {
   MachineProfile profile;
 };
 
-//! Step 0: the waypoint folder, without the waypoints no nozzle can reach above the platform.
+//! The waypoint folder as a job; waypoints below the platform top are listed as not printed, and
+//! too many of them refuse the input.
 PrintJob read_job(const PipelineOptions& options, const MachineProfile& profile, std::vector<std::string>& warnings) {
   WaypointReaderOptions reader;
   reader.up_axis = options.up_axis;
