@@ -19,6 +19,11 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler python3
 )
 
+# The tests also run real programs users run: LinuxCNC's interpreter (the main job does not need it).
+if [ "$mode" = test ]; then
+  packages+=(linuxcnc-uspace)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

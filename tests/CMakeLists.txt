@@ -25,6 +25,13 @@ add_test(NAME layout.stage_includes
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_stage_includes.py ${PROJECT_SOURCE_DIR}/planner)
 set_tests_properties(layout.stage_includes PROPERTIES PASS_REGULAR_EXPRESSION ", 0 not allowed")
 
+# LinuxCNC's own interpreter reads every LinuxCNC profile's G-code as written.
+add_test(NAME linuxcnc.rs274_accepts_every_profile
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/rs274_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${PROJECT_SOURCE_DIR}/../shared)
+set_tests_properties(linuxcnc.rs274_accepts_every_profile PROPERTIES
+  LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "rs274 accepted [0-9]+ files")
+
 # The command line itself: the bundled sample end to end, and clear errors for bad invocations.
 add_test(NAME cli.sample_end_to_end
   COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --machine reference_platform_bc

@@ -1,6 +1,7 @@
 #include "maam/toolpath_gcode_converter.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -14,6 +15,17 @@
 
 namespace maam {
 namespace {
+
+//! M82, M83 or G92 with an E word: lines about the host's E that an extruder axis has no use for.
+bool sets_extrusion_mode(std::string_view text) {
+  std::string code(text.substr(0, text.find(';')));
+  for (char& c : code) c = char(std::toupper(static_cast<unsigned char>(c)));
+  const std::size_t start = code.find_first_not_of(" \t");
+  if (start == std::string::npos) return false;
+  code = code.substr(start);
+  if (code.starts_with("M82") || code.starts_with("M83")) return code.size() == 3 || !std::isdigit(static_cast<unsigned char>(code[3]));
+  return code.starts_with("G92") && code.find('E') != std::string::npos;
+}
 
 double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
   return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
@@ -166,8 +178,16 @@ void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) 
 void ToolpathGcodeConverter::extrude_only(std::string& out, std::string_view e_text, double amount_mm, double speed_mm_s) {
   if (!(speed_mm_s > 0.0) || amount_mm == 0.0) return;
   const double t = std::abs(amount_mm) / speed_mm_s;
-  words_.extrude(out, e_text, profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed_mm_s * 60.0);
+  words_.extrude(out, e_out(e_text, amount_mm), profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed_mm_s * 60.0);
   out += '\n';
+}
+
+std::string ToolpathGcodeConverter::e_out(std::string_view e_text, double amount_mm) {
+  if (!profile_.extruder_is_axis()) return std::string(e_text);
+  e_axis_units_ += GcodeMoveWriter::units(amount_mm, kEDecimals, "extrusion");
+  std::string s;
+  words_.append_number(s, e_axis_units_, kEDecimals);
+  return s;
 }
 
 std::string ToolpathGcodeConverter::e_word(double e_mm) const {
@@ -391,6 +411,14 @@ void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
     case ToolpathLineKind::other:
     case ToolpathLineKind::layer:
       if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
+      if (profile_.extruder_is_axis() && sets_extrusion_mode(l.text)) {
+        if (!extrusion_mode_note_done_) {
+          extrusion_mode_note_done_ = true;
+          note(out, l.line, fmt::format("M82/M83/G92 E left out: the controller's extruder is axis {}, written absolute",
+                                        profile_.extruder_letter));
+        }
+        return;
+      }
       raw(out, u);
       // A host command with its own F changes the firmware's modal feed (a comment does not: the
       // engine's header, full of them, may arrive late).
@@ -467,9 +495,9 @@ void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine
     const std::string why =
         bad != kNone && !unit_plan.unreachable[bad].empty() ? unit_plan.unreachable[bad] : "waypoint not reachable";
     note(out, l.line, fmt::format("segment not printed: {}", why));
-    if (!l.relative_e) {
-      out += "G92 E" + e_word(l.e_absolute_mm) + "\n";
-    }
+    // The host's absolute E went on without this segment: the firmware's E follows it (an
+    // extruder axis is written from our own count and needs nothing).
+    if (!l.relative_e && !profile_.extruder_is_axis()) out += "G92 E" + e_word(l.e_absolute_mm) + "\n";
     return;
   }
   if (!words_.pose_known() || !pose_of(configs[a].back()).same_words(words_.current())) travel(out, configs[a].back());
@@ -480,14 +508,14 @@ void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine
   const double v_host = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : settings_.target_speed_mm_s;
   const double v = std::clamp(v_host, profile_.tip_speed_min_mm_s, profile_.tip_speed_max_mm_s);
   const double t = segment_time_s(cur.axes, to.axes, length, v, profile_);
-  write_move(out, "G1", to, l.e_text, t);
+  write_move(out, "G1", to, e_out(l.e_text, l.e_amount_mm), t);
   ++report_.printed_segments;
   if (configs[b].size() > 1) {
     // A break: the tip stops here, retracts, lifts, turns and comes back to the same point.
     const double r = profile_.travel.retract_mm;
     const double e_back = l.relative_e ? -r : l.e_absolute_mm - r;
     const double e_fwd = l.relative_e ? r : l.e_absolute_mm;
-    extrude_only(out, e_word(e_back), r, profile_.travel.retract_speed_mm_s);
+    extrude_only(out, e_word(e_back), -r, profile_.travel.retract_speed_mm_s);
     travel(out, configs[b].back());
     extrude_only(out, e_word(e_fwd), r, profile_.travel.retract_speed_mm_s);
   }

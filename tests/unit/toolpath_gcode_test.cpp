@@ -158,6 +158,39 @@ TEST(ToolpathGcodeConverter, AbsoluteExtrusionIsKeptAndSkippedSegmentsResetTheCo
   EXPECT_NE(out.find(" E4"), std::string::npos);
 }
 
+// Through a LinuxCNC profile the host's E becomes the extruder axis, absolute; the host's
+// M82/M83/G92 E lines go (with one note), and the machine extrudes what the host asked for.
+TEST(ToolpathGcodeConverter, LinuxcncGetsTheExtruderAxisAbsoluteFromEitherHostMode) {
+  for (const char* mode : {"M83", "M82"}) {
+    const bool relative = std::string_view(mode) == "M83";
+    // Absolute host E restarts at 0 after G92 E0: the axis must not.
+    const std::string text = std::string(mode) + "\nG92 E0\n;LAYER:0\nG0 X0 Y0 Z0.2\nG1 X1 E" + (relative ? "0.5" : "0.5") +
+                             "\nG1 X2 E" + (relative ? "0.5" : "1") + "\nG92 E0\nG1 X3 E0.5\n;LAYER:1\nG0 X0 Y1 Z0.4\nG1 X2 Y1 E" +
+                             (relative ? "1" : "1.5") + "\n";
+    MachineProfile profile = test::reference_machine(Dialect::inverse_time);
+    profile.controller = Controller::linuxcnc;
+    profile.extruder_letter = 'A';
+    ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+    const std::string out = c.convert(text);
+    std::istringstream lines(out);
+    double a_last = 0.0;
+    std::size_t notes = 0;
+    for (std::string line; std::getline(lines, line);) {
+      const std::string code = line.substr(0, line.find(';'));
+      EXPECT_EQ(code.find('E'), std::string::npos) << mode << ": " << line;
+      EXPECT_EQ(code.find("M8"), std::string::npos) << mode << ": " << line;
+      if (line.find("M82/M83/G92 E left out") != std::string::npos) ++notes;
+      if (const std::size_t p = code.find(" A"); p != std::string::npos) a_last = std::stod(code.substr(p + 2));
+    }
+    EXPECT_EQ(notes, 1u) << mode;
+    EXPECT_NEAR(a_last, 2.5, 1e-9) << mode << ":\n" << out;  // 0.5 + 0.5 + 0.5 + 1
+    std::istringstream in(out);
+    const ExecutionStats e = execute_gcode(in, profile);
+    EXPECT_EQ(e.extruding_segments, 4u) << mode;
+    EXPECT_NEAR(e.filament_mm, 2.5, 1e-9) << mode;
+  }
+}
+
 //! B and C as a firmware holds them (compact output leaves unchanged words out) after each line.
 std::vector<std::array<double, 2>> rotary_state(const std::string& gcode, std::vector<std::string>& lines) {
   std::vector<std::array<double, 2>> state;

@@ -126,6 +126,9 @@ class ToolpathGcodeConverter {
   void straight_travel(std::string& out, const AxisConfig& target);
   void extrude_only(std::string& out, std::string_view e_text, double amount_mm, double speed_mm_s);
   std::string e_word(double e_mm) const;  //!< an E value the converter computes (breaks, G92)
+  //! The extrusion word's value for the output: the host's text, or for an extruder axis its
+  //! absolute position after `amount_mm` more.
+  std::string e_out(std::string_view e_text, double amount_mm);
   Vec3 offset() const;
 
   static constexpr int kEDecimals = 5;
@@ -146,6 +149,8 @@ class ToolpathGcodeConverter {
   bool preamble_done_ = false;
   bool vertical_note_done_ = false;
   bool relative_note_done_ = false;
+  bool extrusion_mode_note_done_ = false;
+  std::int64_t e_axis_units_ = 0;         //!< an extruder axis's position, in units of the last digit
   int tool_ = 0;
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;

@@ -82,7 +82,8 @@ class Executor {
         // that carry only axis words; Marlin and RepRapFirmware move G0 at F like G1.
         linuxcnc_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::inverse_time ||
                   profile.dialect == Dialect::tcp),
-        marlin_(profile.dialect == Dialect::marlin) {
+        marlin_(profile.dialect == Dialect::marlin),
+        e_(gcode_upper(profile.extruder_letter)) {
     for (int i = 0; i < 3; ++i) axis_slot_[std::size_t(gcode_upper(profile.linear[i].letter) - 'A')] = i;
     for (int i = 0; i < 2; ++i) axis_slot_[std::size_t(gcode_upper(profile.rotary[i].letter) - 'A')] = 3 + i;
     // The machine starts at the zero pose with tool 0, as the writer assumes.
@@ -146,7 +147,7 @@ class Executor {
       while (j < s.size() && s[j] >= '0' && s[j] <= '9') m = m * 10 + (s[j++] - '0');
       if (j == i + 1 || (j < s.size() && !gcode_space(s[j]) && !gcode_letter(s[j]))) return;
       if (m != 82 && m != 83 && m != 6 && !(m == 205 && marlin_)) return;
-    } else if (first != 'G' && first != 'T' && !(gcode_letter(first) && (is_axis(first) || first == 'E' || first == 'F'))) {
+    } else if (first != 'G' && first != 'T' && !(gcode_letter(first) && (is_axis(first) || first == e_ || first == 'F'))) {
       return;  // other words (S, O, ...) start commands this reader does not model
     }
     Words w;
@@ -175,7 +176,7 @@ class Executor {
       else if (g == 92.0) set_position(w, line);
       else if (g == 2.0 || g == 3.0) fail(line, "G2/G3 arcs are not supported; write G1 segments");
     }
-    bool has_motion_words = w.has('E');
+    bool has_motion_words = w.has(e_);
     for (int k = 0; k < 26; ++k) has_motion_words = has_motion_words || (w.present[std::size_t(k)] && axis_slot_[std::size_t(k)] >= 0);
     if (motion < 0 && w.g_count == 0 && linuxcnc_ && has_motion_words) motion = last_motion_;
     if (motion < 0) {
@@ -198,13 +199,13 @@ class Executor {
     for (int k = 0; k < 26; ++k)
       if (w.present[std::size_t(k)] && axis_slot_[std::size_t(k)] >= 0)
         fail(line, "G92 on motion axes is not supported: axis values must stay machine coordinates");
-    if (w.has('E')) e_position_mm_ = w.get('E');
+    if (w.has(e_)) e_position_mm_ = w.get(e_);
   }
 
   void move(int motion, const Words& w, std::size_t line) {
     for (int k = 0; k < 26; ++k) {
       const char letter = char('A' + k);
-      if (w.flag[std::size_t(k)] && (axis_slot_[std::size_t(k)] >= 0 || letter == 'E' || letter == 'F'))
+      if (w.flag[std::size_t(k)] && (axis_slot_[std::size_t(k)] >= 0 || letter == e_ || letter == 'F'))
         fail(line, std::string("word ") + letter + " of a move needs a number");
     }
     AxisConfig to = q_;
@@ -222,9 +223,9 @@ class Executor {
     else tip_to = chain_.forward(to, offset()).tip_mm;
 
     double de = 0.0;
-    if (w.has('E')) {
-      de = relative_e_ ? w.get('E') : w.get('E') - e_position_mm_;
-      e_position_mm_ = relative_e_ ? e_position_mm_ + de : w.get('E');
+    if (w.has(e_)) {
+      de = relative_e_ ? w.get(e_) : w.get(e_) - e_position_mm_;
+      e_position_mm_ = relative_e_ ? e_position_mm_ + de : w.get(e_);
     }
     double feed = feed_;
     if (w.has('F')) feed = w.get('F');
@@ -285,6 +286,7 @@ class Executor {
   bool tcp_;
   bool linuxcnc_;
   bool marlin_;
+  char e_;                             // the extrusion's word: E, or the controller's extruder axis
   double min_feed_mm_s_ = 0.0;         // Marlin's defaults until M205 says otherwise
   double min_travel_feed_mm_s_ = 0.0;
   std::array<int, 26> axis_slot_ = [] {

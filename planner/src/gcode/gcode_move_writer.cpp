@@ -113,7 +113,8 @@ void GcodeMoveWriter::move(std::string& out, std::string_view g, const WrittenPo
     append_number(out, to.words[i], i < 3 ? profile_.precision_linear : profile_.precision_rotary);
   }
   if (!e.empty()) {
-    out += " E";
+    out += ' ';
+    out += profile_.extruder_letter;
     out += e;
   }
   if (feed) append_feed(out, *feed);
@@ -122,7 +123,8 @@ void GcodeMoveWriter::move(std::string& out, std::string_view g, const WrittenPo
 }
 
 void GcodeMoveWriter::extrude(std::string& out, std::string_view e, double feed) {
-  out += "G1 E";
+  out += "G1 ";
+  out += profile_.extruder_letter;
   out += e;
   append_feed(out, feed);
   // Under G93 the F of an extruder-only move is its own inverse time, not a modal feed.

@@ -34,10 +34,11 @@ class Writer {
   }
 
   WriteStats run(const MachineTrajectory& trajectory, const std::vector<std::string>& header) {
-    for (const auto& c : header) line_text("; " + c);
+    for (const auto& c : header) comment(c);
     for (const auto& g : profile_.start_gcode) line_text(g);
     line_text("G90");
-    line_text("M83");
+    // An extruder axis is written absolute, as every axis under G90.
+    if (!profile_.extruder_is_axis()) line_text("M83");
     // Marlin has neither G93 nor G94 and always reads F per minute.
     if (g93_) line_text("G93");
     else if (profile_.dialect != Dialect::marlin) line_text("G94");
@@ -106,10 +107,21 @@ class Writer {
 
   const WrittenPose& cur() const { return words_.current(); }
 
-  std::string e_text(std::int64_t e_units) const {
+  //! The extrusion word's value for `e_units` more filament: the amount (M83), or the extruder
+  //! axis's new absolute position, kept in units so no rounding accumulates.
+  std::string e_text(std::int64_t e_units) {
+    e_position_units_ += e_units;
     std::string e;
-    words_.append_number(e, e_units, profile_.precision_extrusion);
+    words_.append_number(e, profile_.extruder_is_axis() ? e_position_units_ : e_units, profile_.precision_extrusion);
     return e;
+  }
+
+  //! `; text`, cut into lines the controller can read.
+  void comment(const std::string& text) {
+    const std::size_t limit = profile_.line_limit();
+    if (limit == 0 || text.size() + 2 <= limit) return line_text("; " + text);
+    for (std::size_t pos = 0; pos < text.size(); pos += limit - 4)
+      line_text((pos == 0 ? "; " : "; + ") + text.substr(pos, limit - 4));
   }
 
   //! Marlin runs feeds below its floor at the floor: the time it takes for the F as written.
@@ -255,6 +267,7 @@ class Writer {
   int tool_ = 0;
   std::size_t layer_ = 0;
   bool retracted_ = false;
+  std::int64_t e_position_units_ = 0;    //!< the extruder's position in units of the last digit
   double e_carry_mm_ = 0.0;
 };
 

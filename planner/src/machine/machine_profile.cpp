@@ -3,6 +3,8 @@
 #include "maam/machine/machine_profile.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -24,6 +26,14 @@
 #include "machine/profile_schema.hpp"
 
 namespace maam {
+
+const char* to_string(Controller c) {
+  switch (c) {
+    case Controller::generic: return "generic";
+    case Controller::linuxcnc: return "linuxcnc";
+  }
+  return "unknown";
+}
 
 const char* to_string(Dialect d) {
   switch (d) {
@@ -522,9 +532,64 @@ void read_extrusion(const Field& e, MachineProfile& m) {
     std::tie(m.volume_rate_min_mm3_s, m.volume_rate_max_mm3_s) = e["volume_rate_range_mm3_s"].range(Bound::non_negative);
 }
 
+void read_controller(const Field& g, MachineProfile& m) {
+  const Field controller = g["controller"];
+  const std::string name = controller.present() ? controller.string() : "generic";
+  if (name == "linuxcnc") m.controller = Controller::linuxcnc;
+  else if (name != "generic") controller.fail("unknown controller \"" + name + "\"; expected generic or linuxcnc");
+  const Field axis = g["extruder_axis"];
+  if (m.controller != Controller::linuxcnc) {
+    if (axis.present())
+      axis.fail("only a LinuxCNC controller drives the extruder as an axis; remove this field or set "
+                "/gcode/controller to \"linuxcnc\"");
+    return;
+  }
+  if (!axis.present())
+    g.fail("a LinuxCNC controller drives the extruder as an axis of its own: name it in \"extruder_axis\" (the "
+           "letter its INI gives the extruder, e.g. \"W\")");
+  m.extruder_letter = read_letter(axis, "UVWABC");
+}
+
+//! LinuxCNC refuses what a generic firmware takes: E words, M82/M83, G92 E, long lines; and before
+//! an M68 that switches the kinematics it wants M66 ... L0, which waits for the queue to empty.
+//! The longest line LinuxCNC 2.9's interpreter reads: 253 characters are "Command too long".
+constexpr std::size_t kLinuxcncLineLimit = 252;
+
+void check_linuxcnc_lines(const Field& f, const std::vector<std::string>& lines, char extruder) {
+  bool synced = false;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::string code = lines[i].substr(0, lines[i].find(';'));
+    for (char& c : code) c = char(std::toupper(static_cast<unsigned char>(c)));
+    const auto has_word = [&](const char* word) {
+      for (std::size_t p = code.find(word); p != std::string::npos; p = code.find(word, p + 1)) {
+        const std::size_t end = p + std::strlen(word);
+        if (end == code.size() || !std::isdigit(static_cast<unsigned char>(code[end]))) return true;
+      }
+      return false;
+    };
+    const Field line = f.elements(0, SIZE_MAX, "lines")[i];
+    if (lines[i].size() > kLinuxcncLineLimit) line.fail("longer than the 252 characters LinuxCNC reads in a line; split it");
+    if (has_word("M82") || has_word("M83"))
+      line.fail("LinuxCNC has no M82/M83: the extruder is axis " + std::string(1, extruder) + "; remove the line");
+    // M66/M67/M68 name their I/O channel with E; anywhere else an E word is the extruder's.
+    bool e_word = false;
+    for (std::size_t p = code.find('E'); p != std::string::npos; p = code.find('E', p + 1))
+      e_word = e_word || (p + 1 < code.size() && std::strchr("0123456789.+-", code[p + 1]));
+    if (e_word && !has_word("M66") && !has_word("M67") && !has_word("M68"))
+      line.fail("LinuxCNC has no E word: the extruder is axis " + std::string(1, extruder) +
+                " (G92 " + std::string(1, extruder) + "0 to zero it); rewrite the line");
+    if (has_word("M66") && code.find('L') != std::string::npos) synced = true;
+    if (has_word("M68") && !synced)
+      line.fail("an M68 that switches the kinematics must follow \"M66 E0 L0\" (it waits for motion to stop, as "
+                "LinuxCNC's own configurations do); add that line before it");
+  }
+}
+
 void read_gcode(const Field& g, MachineProfile& m) {
-  g.only_keys({"dialect", "precision", "start", "end", "min_feedrate_mm_s", "min_travel_feedrate_mm_s"});
+  g.only_keys({"dialect", "controller", "extruder_axis", "precision", "start", "end", "min_feedrate_mm_s",
+               "min_travel_feedrate_mm_s"});
   m.dialect = read_dialect(g["dialect"]);
+  read_controller(g, m);
   for (const char* key : {"min_feedrate_mm_s", "min_travel_feedrate_mm_s"}) {
     const Field floor = g[key];
     if (!floor.present()) continue;
@@ -540,6 +605,10 @@ void read_gcode(const Field& g, MachineProfile& m) {
   m.precision_extrusion = precision["extrusion"].integer_or(m.precision_extrusion, 0, 9);
   m.start_gcode = g["start"].lines_or_empty();
   m.end_gcode = g["end"].lines_or_empty();
+  if (m.controller == Controller::linuxcnc) {
+    check_linuxcnc_lines(g["start"], m.start_gcode, m.extruder_letter);
+    check_linuxcnc_lines(g["end"], m.end_gcode, m.extruder_letter);
+  }
 }
 
 void read_travel(const Field& t, MachineProfile& m) {
@@ -759,6 +828,13 @@ MachineProfile read_profile(const Json& json, const fs::path& absolute_file, std
   if (kinematics_ok) attempt([&] { read_travel(root["travel"], m); });
 
   if (kinematics_ok && gcode_ok) check_rrf_letters(root, m, attempt);
+  if (kinematics_ok && gcode_ok && m.extruder_is_axis())
+    attempt([&] {
+      for (const RotaryAxis& r : m.rotary)
+        if (r.letter == m.extruder_letter)
+          root["gcode"]["extruder_axis"].fail(std::string("axis ") + r.letter +
+                                              " is a rotary axis of this machine; give the extruder a letter of its own");
+    });
   // The part stands on the platform: its origin cannot lie below the platform surface.
   if (kinematics_ok && platform_ok && m.platform_top_part_z_mm() > 1e-9)
     attempt([&] {

@@ -55,6 +55,9 @@ void describe_values(const MachineProfile& m, std::string& out) {
   line(fmt::format("gcode: dialect {}, decimals X/Y/Z {}, rotary {}, E {}, {} start and {} end lines",
                    to_string(m.dialect), m.precision_linear, m.precision_rotary, m.precision_extrusion,
                    m.start_gcode.size(), m.end_gcode.size()));
+  if (m.extruder_is_axis())
+    line(fmt::format("  controller {}: the extruder is axis {} (absolute), lines of at most {} characters",
+                     to_string(m.controller), m.extruder_letter, m.line_limit()));
   if (m.dialect == Dialect::marlin)
     line(fmt::format("  Marlin minimum feedrates: {:g} mm/s printing (M205 S), {:g} mm/s travel (M205 T)",
                      m.min_feedrate_mm_s, m.min_travel_feedrate_mm_s));

@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "maam/gcode/gcode_executor.hpp"
 #include "maam/machine/feed.hpp"
 #include "test_machines.hpp"
 
@@ -422,6 +423,45 @@ TEST(GcodeWriter, RelativeExtrusionEqualsSegmentFilament) {
   }
   EXPECT_NEAR(sum_written, sum_expected, 1e-5);
   EXPECT_NEAR(stats.filament_mm, sum_written, 1e-9);
+}
+
+// LinuxCNC drives the extruder as an axis of its own: the same extrusion as absolute positions of
+// that axis, no M82/M83 and no E word, and no line longer than it reads.
+TEST(GcodeWriter, LinuxcncWritesTheExtruderAsAnAbsoluteAxis) {
+  const MachineProfile generic = reference_machine(Dialect::inverse_time);
+  MachineProfile lcnc = generic;
+  lcnc.controller = Controller::linuxcnc;
+  lcnc.extruder_letter = 'A';
+  const MachineTrajectory traj = random_walk(generic, 17, 4, 150);
+  const std::vector<std::string> header{"maam test", "command: " + std::string(600, 'x')};
+  const std::string g_text = write(traj, generic, nullptr, header);
+  const std::string l_text = write(traj, lcnc, nullptr, header);
+  std::vector<double> amounts;  // the generic file's relative E, line by line
+  for (const GLine& g : read_lines(g_text))
+    if (g.words.count('E')) amounts.push_back(g.words.at('E'));
+  std::vector<double> steps;  // the LinuxCNC file's A, as steps from the previous position
+  double position = 0.0;
+  std::size_t comment_lines = 0;
+  for (const GLine& g : read_lines(l_text)) {
+    EXPECT_LE(g.text.size(), 252u) << g.text.substr(0, 40);
+    EXPECT_EQ(g.words.count('E'), 0u) << g.text;
+    EXPECT_NE(g.command, "M83");
+    EXPECT_NE(g.command, "M82");
+    if (g.text.starts_with("; ")) ++comment_lines;
+    if (!g.words.count('A')) continue;
+    steps.push_back(g.words.at('A') - position);
+    position = g.words.at('A');
+  }
+  EXPECT_EQ(comment_lines, 4u);  // the 600 characters take three lines
+  ASSERT_GT(amounts.size(), 400u);
+  ASSERT_EQ(steps.size(), amounts.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) EXPECT_NEAR(steps[i], amounts[i], 1e-9) << i;
+  std::istringstream g_in(g_text), l_in(l_text);
+  const ExecutionStats g_run = execute_gcode(g_in, generic), l_run = execute_gcode(l_in, lcnc);
+  EXPECT_EQ(l_run.extruding_segments, g_run.extruding_segments);
+  EXPECT_NEAR(l_run.filament_mm, g_run.filament_mm, 1e-6);
+  EXPECT_NEAR(l_run.print_time_s, g_run.print_time_s, 1e-9);
+  EXPECT_GT(l_run.filament_mm, 10.0);
 }
 
 TEST(GcodeWriter, ByteIdenticalAndLocaleIndependent) {

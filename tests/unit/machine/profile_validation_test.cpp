@@ -167,6 +167,52 @@ const Broken kBroken[] = {
      {"/kinematics/rotary_axes/0/max_speed_deg_s: "}},
     {"AxisLetterAsNumber", [](json& j, const fs::path&) { j["kinematics"]["rotary_axes"][0]["letter"] = 2; },
      {"/kinematics/rotary_axes/0/letter: "}},
+    {"ExtruderAxisWithoutLinuxcnc", [](json& j, const fs::path&) { j["gcode"]["extruder_axis"] = "A"; },
+     {"/gcode/extruder_axis: only a LinuxCNC controller drives the extruder as an axis"}},
+    {"LinuxcncWithoutExtruderAxis",
+     [](json& j, const fs::path&) {
+       j["gcode"]["controller"] = "linuxcnc";
+       j["gcode"]["start"] = {"G21"};
+     },
+     {"/gcode: a LinuxCNC controller drives the extruder as an axis of its own"}},
+    {"LinuxcncEWordInStart",
+     [](json& j, const fs::path&) {
+       j["gcode"]["controller"] = "linuxcnc";
+       j["gcode"]["extruder_axis"] = "A";
+       j["gcode"]["start"] = {"G21", "G92 E0"};
+     },
+     {"/gcode/start/1: LinuxCNC has no E word: the extruder is axis A (G92 A0 to zero it)"}},
+    {"LinuxcncM83InEnd",
+     [](json& j, const fs::path&) {
+       j["gcode"]["controller"] = "linuxcnc";
+       j["gcode"]["extruder_axis"] = "A";
+       j["gcode"]["start"] = {"G21"};
+       j["gcode"]["end"] = {"M83 ; relative", "M2"};
+     },
+     {"/gcode/end/0: LinuxCNC has no M82/M83"}},
+    {"LinuxcncKinematicsSwitchUnsynchronised",
+     [](json& j, const fs::path&) {
+       j["gcode"]["controller"] = "linuxcnc";
+       j["gcode"]["extruder_axis"] = "A";
+       j["gcode"]["start"] = {"G21", "M68 E3 Q1"};
+     },
+     {"/gcode/start/1: an M68 that switches the kinematics must follow \"M66 E0 L0\""}},
+    {"LinuxcncLineTooLong",
+     [](json& j, const fs::path&) {
+       j["gcode"]["controller"] = "linuxcnc";
+       j["gcode"]["extruder_axis"] = "A";
+       j["gcode"]["start"] = {"G21 ; " + std::string(260, 'x')};
+     },
+     {"/gcode/start/0: longer than the 252 characters LinuxCNC reads in a line"}},
+    {"ExtruderAxisIsARotary",
+     [](json& j, const fs::path&) {
+       j["gcode"]["controller"] = "linuxcnc";
+       j["gcode"]["extruder_axis"] = "C";
+       j["gcode"]["start"] = {"G21"};
+     },
+     {"/gcode/extruder_axis: axis C is a rotary axis of this machine"}},
+    {"UnknownController", [](json& j, const fs::path&) { j["gcode"]["controller"] = "mach3"; },
+     {"/gcode/controller: "}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Kinds, ProfileValidationRejects, ::testing::ValuesIn(kBroken),

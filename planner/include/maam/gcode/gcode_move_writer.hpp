@@ -47,7 +47,8 @@ class GcodeMoveWriter {
   //! Something else set the modal F: the next feed is written.
   void forget_feed() { last_f_.reset(); }
 
-  //! `g`, the axis words (compact: those that changed), ` E<e>` unless `e` is empty, and ` F<feed>`
+  //! `g`, the axis words (compact: those that changed), ` E<e>` unless `e` is empty (the profile's
+  //! extruder letter for E), and ` F<feed>`
   //! when a feed is given (compact: when it changed, or on every move under G93). No newline.
   void move(std::string& out, std::string_view g, const WrittenPose& to, std::string_view e,
             std::optional<double> feed);

@@ -21,6 +21,14 @@ enum class Dialect {
 
 const char* to_string(Dialect d);
 
+//! What reads the G-code, beyond how it reads F: what the writer may put in a line.
+enum class Controller {
+  generic,       //!< E words, M82/M83, G92 E, comments of any length
+  linuxcnc,      //!< the extruder is an axis of its own (no E, M82/M83 or G92 E); lines of at most 252 characters
+};
+
+const char* to_string(Controller c);
+
 struct Tool {
   std::string name;
   Vec3 offset_mm = Vec3::Zero();          //!< tip position in the carriage frame at the zero pose
@@ -77,6 +85,10 @@ struct MachineProfile {
   double tip_clearance_mm = 1.0;          //!< nozzle length allowed to touch material
 
   Dialect dialect = Dialect::rs274;
+  Controller controller = Controller::generic;
+  //! The word the extrusion is written with: E, or the controller's extruder axis (LinuxCNC), whose
+  //! position is then written absolute.
+  char extruder_letter = 'E';
   int precision_linear = 4;               //!< decimals of X/Y/Z in the G-code
   int precision_rotary = 4;               //!< decimals of rotary axes [deg]
   int precision_extrusion = 5;
@@ -89,6 +101,10 @@ struct MachineProfile {
   std::vector<std::string> end_gcode;
 
   KinematicChain chain() const { return KinematicChain(rotary, part_origin_mm); }
+  //! The extrusion is an axis of the controller: absolute positions, no M82/M83 or G92 E.
+  bool extruder_is_axis() const { return controller == Controller::linuxcnc; }
+  //! The longest line the controller reads; 0 when it has no limit.
+  std::size_t line_limit() const { return controller == Controller::linuxcnc ? 252 : 0; }
   //! Platform top in the part frame (the model's z of the platform surface).
   double platform_top_part_z_mm() const { return platform_top_z_mm - part_origin_mm.z(); }
 };
