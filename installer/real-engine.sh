@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The released CuraEngine 5.5.0 in the loop, for tests: built from the unmodified sources in
-# ../shared/third_party (relative to the repository root).
+# ../shared/third_party (relative to the repository root) and driven by a frontend of our own.
 #   installer/real-engine.sh build
 #       builds the engine into build/real-engine (reused while its inputs are unchanged);
 #       without ../shared/third_party it says so and exits 0
+#   installer/real-engine.sh slice --stl MODEL.stl --output OUT.gcode [--maam on|off|absent]
+#       [--machine NAME] [--setting KEY=VALUE ...] [--summary FILE.json]
+#       one real slice through the engine, maam-plugin started and stopped around it
 #   installer/real-engine.sh path
 #       prints the engine binary's path (exit 1 when it is not built)
 # Environment: MAAM_THIRD_PARTY (default ../shared/third_party), MAAM_BUILD_DIR (default build),
@@ -124,10 +127,35 @@ cmd_path() {
   echo "$engine_bin"
 }
 
+# A Python that can import Debian's python3-arcus (a pyenv or venv python on PATH cannot).
+arcus_python() {
+  local py
+  for py in /usr/bin/python3 python3; do
+    if command -v "$py" >/dev/null && "$py" -c 'import Arcus' 2>/dev/null; then echo "$py"; return 0; fi
+  done
+  die "no python3 that imports Arcus (install python3-arcus)"
+}
+
+cmd_slice() {
+  have_third_party || die "$tp not found: no real engine to slice with"
+  [ -x "$engine_bin" ] || die "$engine_bin is not built: run installer/real-engine.sh build"
+  local plugin="$build_dir/maam-plugin" maam=on a
+  for a in "$@"; do case "$a" in --maam=*) maam="${a#--maam=}" ;; esac; done
+  local prev=""
+  for a in "$@"; do [ "$prev" = "--maam" ] && maam="$a"; prev="$a"; done
+  if [ "$maam" != absent ] && [ ! -x "$plugin" ]; then
+    die "$plugin is not built: run installer/setup.sh build"
+  fi
+  exec "$(arcus_python)" "$glue/cura_frontend.py" --engine "$engine_bin" \
+    --proto "$out/src/CuraEngine-5.5.0/Cura.proto" --definitions "$tp/cura-definitions" \
+    --package "$here/installer/cura/maam" --plugin "$plugin" --profiles "$here/machine_profiles" "$@"
+}
+
 mode="${1:-}"
 [ $# -gt 0 ] && shift
 case "$mode" in
   build) cmd_build ;;
+  slice) cmd_slice "$@" ;;
   path) cmd_path ;;
-  *) echo "usage: installer/real-engine.sh build | path" >&2; exit 2 ;;
+  *) echo "usage: installer/real-engine.sh build | slice --stl MODEL.stl --output OUT.gcode [...] | path" >&2; exit 2 ;;
 esac

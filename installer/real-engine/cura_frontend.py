@@ -134,11 +134,12 @@ class Stacks:
         return keys
 
     # --- user values ----------------------------------------------------------------------
-    def set_user(self, key, text):
+    def set_user(self, key, text, origin=None):
+        origin = origin or f"--setting {key}"
         d = self.definition(key)
         if d is None or d["type"] == self.CATEGORY:
-            raise FrontendError(f"--setting {key}: no such setting in the definitions")
-        value = parse_typed(key, d, text)
+            raise FrontendError(f"{origin}: no such setting in the definitions")
+        value = parse_typed(origin, d, text)
         # A profile holds changes only: a value equal to the default is no user setting.
         if "value" not in d and "default_value" in d and value == typed_default(key, d):
             self.user_global.pop(key, None)
@@ -290,7 +291,7 @@ def typed_default(key, d):
     return v
 
 
-def parse_typed(key, d, text):
+def parse_typed(origin, d, text):
     t = d["type"]
     if t == "bool":
         low = text.strip().lower()
@@ -298,15 +299,15 @@ def parse_typed(key, d, text):
             return True
         if low in ("false", "0", "no", "off"):
             return False
-        raise FrontendError(f"--setting {key}={text}: expected true or false")
+        raise FrontendError(f"{origin}={text}: expected true or false")
     if t in ("float", "int"):
         try:
             return float(text) if t == "float" else int(text)
         except ValueError:
-            raise FrontendError(f"--setting {key}={text}: expected a number ({t})") from None
+            raise FrontendError(f"{origin}={text}: expected a number ({t})") from None
     if t == "enum":
         if text not in d.get("options", {}):
-            raise FrontendError(f"--setting {key}={text}: not one of {', '.join(d.get('options', {}))}")
+            raise FrontendError(f"{origin}={text}: not one of {', '.join(d.get('options', {}))}")
         return text
     return text.replace("\\n", "\n") if t == "str" else text
 
@@ -485,7 +486,7 @@ def build_settings(args, defs_dir):
             raise FrontendError(f"{args.package}: the package defines no maam_enable setting")
         stacks.set_user(enable, "true" if args.maam == "on" else "false")
         if args.machine:
-            stacks.set_user(plugin["prefix"] + "maam_machine", args.machine)
+            stacks.set_user(plugin["prefix"] + "maam_machine", args.machine, origin="--machine")
     elif args.machine:
         raise FrontendError("--machine names a maam machine profile: it needs --maam on or off")
     for item in args.setting:
@@ -497,7 +498,7 @@ def build_settings(args, defs_dir):
             key = plugin["prefix"] + key
         elif key.startswith("maam_"):
             raise FrontendError(f"--setting {key}: maam's settings exist only with --maam on or off")
-        stacks.set_user(key, text)
+        stacks.set_user(key, text, origin=f"--setting {item.split('=', 1)[0].strip()}")
     return stacks, plugin
 
 
@@ -743,7 +744,8 @@ def settings_block(user_settings):
 
 
 def main(argv):
-    ap = argparse.ArgumentParser(description="Slice an STL with the released CuraEngine as Cura would.")
+    ap = argparse.ArgumentParser(prog="installer/real-engine.sh slice",
+                                 description="Slice an STL with the released CuraEngine as Cura would.")
     ap.add_argument("--engine", required=True, help="the CuraEngine binary")
     ap.add_argument("--proto", required=True, help="the engine's Cura.proto")
     ap.add_argument("--definitions", required=True, help="folder with fdmprinter.def.json and fdmextruder.def.json")
