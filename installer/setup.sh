@@ -43,6 +43,9 @@ case "$mode" in
     echo "setup: wrote out/dome.gcode and out/dome.report.json"
     ;;
   test)
+    # The released engine for the real_engine tests (reused when unchanged; without
+    # ../shared/third_party it says so and those tests skip).
+    MAAM_BUILD_DIR="$build_dir" installer/real-engine.sh build
     ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
     ;;
   *)
