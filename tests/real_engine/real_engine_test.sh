@@ -44,10 +44,23 @@ case "$case_name" in
     got="$(json on.gcode.stats.json "d['extruding_moves']")"
     [ "$want" -gt 1000 ] || fail "the engine's cube has only $want extruding moves"
     [ "$got" = "$want" ] || fail "maam on: $got extruding moves, the engine wrote $want"
+    python3 - absent.gcode.stats.json on.gcode.stats.json <<'PY' || fail "maam on: total E differs from the engine's"
+import json, sys
+a, b = (json.load(open(p))["total_e"] for p in sys.argv[1:])
+sys.exit(0 if abs(a - b) <= 1e-5 * abs(a) else 1)
+PY
+    layers() { grep '^;LAYER:' "$1" | tr '\n' ' '; }
+    count="$(sed -n 's/^;LAYER_COUNT://p' absent.gcode)"
+    [ "$(layers absent.gcode)" = "$(seq 0 $((count - 1)) | sed 's/^/;LAYER:/' | tr '\n' ' ')" ] \
+      || fail "the engine's own layers are not 0..$((count - 1)) in order"
+    [ "$(layers on.gcode)" = "$(layers absent.gcode)" ] || fail "maam on: the layers do not come back once each and in order"
+    first="$(json on.gcode.stats.json "d['first_maam_comment'] or ''")"
+    [[ "$first" == *"profile reference_platform_bc"*"collision checking on"* ]] \
+      || fail "maam on: the first '; maam' comment does not name the profile and collision checking: '$first'"
     echo "cube: $(json absent.gcode.stats.json "d['lines']") lines, $(json absent.json "d['gcode_chunks']") chunks," \
          "$want extruding moves (total E $(json absent.gcode.stats.json "d['total_e']"))"
     echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
-         "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $(json on.gcode.stats.json "d['first_maam_comment']")"
+         "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
     echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
     ;;
   *) fail "unknown case $case_name" ;;
