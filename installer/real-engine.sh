@@ -77,8 +77,10 @@ build_engine() {
     || { tail -30 "$out/arcus-configure.log" >&2; die "libArcus configure failed (log: $out/arcus-configure.log)"; }
   cmake --build "$out/arcus-build" --parallel "$jobs" >"$out/arcus-build.log" 2>&1 \
     || { tail -30 "$out/arcus-build.log" >&2; die "libArcus build failed (log: $out/arcus-build.log)"; }
+  # Unity batches of 8 halve the engine's compile time; the G-code of the test models is the same
+  # byte for byte as from a build without them (Settings.cpp stays out, see debian_deps.cmake).
   cmake -S "$src/CuraEngine-5.5.0" -B "$out/engine-build" "${common[@]}" \
-    -DCURA_ENGINE_VERSION=5.5.0 -DENABLE_ARCUS=ON -DENABLE_PLUGINS=ON -DENABLE_REMOTE_PLUGINS=OFF \
+    -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 -DCURA_ENGINE_VERSION=5.5.0 -DENABLE_ARCUS=ON -DENABLE_PLUGINS=ON -DENABLE_REMOTE_PLUGINS=OFF \
     -DENABLE_TESTING=OFF -DENABLE_BENCHMARKS=OFF -DEXTENSIVE_WARNINGS=OFF \
     "-DMAAM_ARCUS_LIB=$out/arcus-build/libArcus.so" "-DMAAM_ARCUS_INCLUDE=$src/libArcus-5.3.0/include" \
     >"$out/engine-configure.log" 2>&1 \

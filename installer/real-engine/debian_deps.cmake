@@ -38,22 +38,50 @@ function(set_project_warnings target)
   target_compile_options(${target} PRIVATE -w)
 endfunction()
 
-# libArcus 5.3 gets a soname of its own: Debian's libArcus 4.13 (pulled in by python3-arcus) is
-# also called libArcus.so, and the engine must never load that one.
-function(_maam_arcus_soname)
+# Run when the top-level CMakeLists is done, on the targets it made.
+function(_maam_after_project)
+  # libArcus 5.3 gets a soname of its own: Debian's libArcus 4.13 (pulled in by python3-arcus)
+  # is also called libArcus.so, and the engine must never load that one.
   if(TARGET Arcus)
     set_target_properties(Arcus PROPERTIES VERSION 5.3.0 SOVERSION 5.3)
   endif()
+  # With CMAKE_UNITY_BUILD, Settings.cpp cannot share a batch: its explicit specialisations of
+  # Settings::get come after other files of the batch instantiated them.
+  if(TARGET _CuraEngine)
+    set_source_files_properties(src/settings/Settings.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  endif()
 endfunction()
-cmake_language(DEFER DIRECTORY "${CMAKE_SOURCE_DIR}" CALL _maam_arcus_soname)
+cmake_language(DEFER DIRECTORY "${CMAKE_SOURCE_DIR}" CALL _maam_after_project)
 
 # --- The plugin slot definitions: protoc + grpc_cpp_plugin, at a low optimisation level ---------
+# The slots engine 5.5 includes; what they import is followed below. The other slot files of the
+# definitions package are never included by the engine: not compiling them saves half the time.
+set(MAAM_ENGINE_SLOT_PROTOS
+  cura/plugins/v0/slot_id.proto
+  cura/plugins/slots/handshake/v0/handshake.proto
+  cura/plugins/slots/broadcast/v0/broadcast.proto
+  cura/plugins/slots/simplify/v0/modify.proto
+  cura/plugins/slots/postprocess/v0/modify.proto
+  cura/plugins/slots/infill/v0/generate.proto
+  cura/plugins/slots/gcode_paths/v0/modify.proto)
+
 function(_maam_grpc_definitions)
   set(root "${MAAM_TP_SRC}/CuraEngine_grpc_definitions-0.1.0")
-  file(GLOB_RECURSE protos RELATIVE "${root}" "${root}/cura/*.proto")
-  if(NOT protos)
-    message(FATAL_ERROR "no .proto files under ${root}/cura")
-  endif()
+  set(protos)
+  set(todo ${MAAM_ENGINE_SLOT_PROTOS})
+  while(todo)
+    list(POP_FRONT todo p)
+    if(p IN_LIST protos)
+      continue()
+    endif()
+    _maam_require_file("${root}/${p}" "plugin slot definitions")
+    list(APPEND protos "${p}")
+    file(STRINGS "${root}/${p}" imports REGEX "^import +\"cura/")
+    foreach(line IN LISTS imports)
+      string(REGEX REPLACE "^import +\"([^\"]+)\".*" "\\1" dep "${line}")
+      list(APPEND todo "${dep}")
+    endforeach()
+  endwhile()
   set(out "${CMAKE_BINARY_DIR}/grpc_definitions")
   file(MAKE_DIRECTORY "${out}")
   find_program(MAAM_GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
@@ -71,6 +99,8 @@ function(_maam_grpc_definitions)
   add_library(maam_curaengine_grpc_definitions STATIC ${srcs})
   # Generated code at -O3 takes longer than the engine; tests do not need it fast.
   target_compile_options(maam_curaengine_grpc_definitions PRIVATE ${MAAM_PROTO_OPT} -w)
+  # protoc's file-level statics (file_default_instances, ...) collide when batched.
+  set_target_properties(maam_curaengine_grpc_definitions PROPERTIES UNITY_BUILD OFF)
   target_include_directories(maam_curaengine_grpc_definitions PUBLIC "${out}")
   target_link_libraries(maam_curaengine_grpc_definitions PUBLIC gRPC::grpc++ protobuf::libprotobuf)
   add_library(curaengine_grpc_definitions::curaengine_grpc_definitions ALIAS maam_curaengine_grpc_definitions)
