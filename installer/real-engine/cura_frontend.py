@@ -648,7 +648,7 @@ def run_engine(Arcus, args, proto_path, build_message, log):
     engine = subprocess.Popen([args.engine, "connect", f"127.0.0.1:{port}"], stdin=subprocess.DEVNULL,
                               stdout=log, stderr=subprocess.STDOUT, cwd=args.workdir)
     result = {"prefix": [], "layers": [], "layer_optimized": 0, "progress": 0, "estimates": None,
-              "finished": False, "engine_status": None}
+              "finished": False, "engine_status": None, "timed_out": False}
     sent = False
     taken = 0
     deadline = start + args.timeout
@@ -657,8 +657,8 @@ def run_engine(Arcus, args, proto_path, build_message, log):
         now = time.monotonic()
         if now > deadline:
             engine.kill()
-            engine.wait()
-            raise FrontendError(f"the engine did not finish within {args.timeout} s")
+            result["timed_out"] = True
+            break
         state = sock.getState()
         if not sent and state == Arcus.SocketState.Connected:
             sock.sendMessage(build_message(sock))
@@ -670,6 +670,8 @@ def run_engine(Arcus, args, proto_path, build_message, log):
             taken += 1
             if m is not None:
                 handle(m, result)
+            else:
+                result["empty_takes"] = result.get("empty_takes", 0) + 1
             continue
         if engine.poll() is not None or state in (Arcus.SocketState.Closed, Arcus.SocketState.Error):
             # The socket can report Closed before the last messages were announced: wait a little.
@@ -685,6 +687,7 @@ def run_engine(Arcus, args, proto_path, build_message, log):
     result["seconds"] = time.monotonic() - start
     result["sent"] = sent
     result["socket_errors"] = list(listener.errors)
+    result["taken"] = [listener.received, taken, result.get("empty_takes", 0)]
     return result
 
 
@@ -731,6 +734,24 @@ def assemble(result, stacks, mesh_name, user_settings):
             p = p.replace(k, v)
         out.append(p)
     return "".join(out) + settings_block(user_settings)
+
+
+def layer_gap(gcode):
+    """None when every layer is there once and in order: 0..LAYER_COUNT-1, after the raft's
+    negative layers (which run consecutively); else what is wrong."""
+    m = re.search(r"^;LAYER_COUNT:(\d+)$", gcode, re.M)
+    if m is None:
+        return None if ";LAYER:" not in gcode else "layers but no ;LAYER_COUNT"
+    count = int(m.group(1))
+    numbers = [int(n) for n in re.findall(r"^;LAYER:(-?\d+)$", gcode, re.M)]
+    raft = [n for n in numbers if n < 0]
+    model = numbers[len(raft):]
+    if numbers[:len(raft)] != raft or any(b != a + 1 for a, b in zip(raft, raft[1:])):
+        return f"raft layers out of order: {raft}"
+    if model != list(range(count)):
+        missing = sorted(set(range(count)) - set(model))
+        return f"{len(model)} of {count} layers (missing {missing[:5]}), or out of order"
+    return None
 
 
 def settings_block(user_settings):
@@ -803,15 +824,27 @@ def main(argv):
                 stop(plugin_proc)
                 raise
         try:
-            sent_globals = {}
-
             def build_message(sock):
-                msg, g = build_slice(Arcus, sock, stacks, plugin, plugin_port, mesh_bytes, mesh_name)
-                sent_globals.update(g)
-                return msg
+                return build_slice(Arcus, sock, stacks, plugin, plugin_port, mesh_bytes, mesh_name)[0]
 
-            with open(engine_log_path, "w") as log:
-                result = run_engine(Arcus, args, args.proto, build_message, log)
+            # python3-arcus has been seen (once in about a hundred slices) to lose one G-code
+            # chunk in mid-stream. A slice whose layers do not all come back is run again, and
+            # every such attempt is reported; a gap that persists is a failure.
+            retries = []
+            for attempt in range(1, 4):
+                with open(engine_log_path, "w") as log:
+                    result = run_engine(Arcus, args, args.proto, build_message, log)
+                gcode = assemble(result, stacks, mesh_name, user_settings)
+                gap = None
+                if result["engine_status"] == 0 and result["finished"]:
+                    gap = layer_gap(gcode)
+                if gap is None or (plugin_proc is not None and plugin_proc.poll() is not None):
+                    break
+                retries.append(f"attempt {attempt}: {gap}")
+                print(f"real-engine: warning: {args.output}: {gap}; slicing again", file=sys.stderr)
+            summary["retries"] = retries
+            if gap is not None:
+                failures.append(f"the layers are incomplete after {attempt} attempts: {gap}")
         finally:
             if plugin_proc is not None:
                 alive = plugin_proc.poll() is None
@@ -825,15 +858,17 @@ def main(argv):
         "engine_status": result["engine_status"], "finished": result["finished"],
         "engine_seconds": round(result["seconds"], 3), "gcode_chunks": len(result["layers"]),
         "prefix_messages": len(result["prefix"]), "layer_messages": result["layer_optimized"],
+        "socket_errors": result["socket_errors"], "messages_announced_taken_empty": result["taken"],
         "estimates": result["estimates"],
     })
-    if not result["sent"]:
+    if result["timed_out"]:
+        failures.append(f"the engine did not finish within {args.timeout} s and was killed")
+    elif not result["sent"]:
         failures.append("the engine never connected")
-    if result["engine_status"] != 0:
+    if result["engine_status"] != 0 and not result["timed_out"]:
         failures.append(f"the engine exited with status {result['engine_status']} (log: {engine_log_path})")
     elif not result["finished"]:
         failures.append(f"the engine ended without SlicingFinished (log: {engine_log_path})")
-    gcode = assemble(result, stacks, mesh_name, user_settings)
     with open(args.output, "w", encoding="utf-8", newline="") as f:
         f.write(gcode)
     summary["lines"] = gcode.count("\n")
