@@ -29,7 +29,11 @@ POSTPROCESS_MODIFY_SLOT = 101
 
 
 class FrontendError(Exception):
-    """Bad input or a failed run; the message names the file or field."""
+    """Bad input; the message names the file or field. Exit status 2."""
+
+
+class RunFailure(FrontendError):
+    """The engine or the plugin failed before a slice could run. Exit status 1."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -445,13 +449,13 @@ def wait_listening(port, proc, timeout_s, what):
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         if proc.poll() is not None:
-            raise FrontendError(f"{what} exited with status {proc.returncode} before listening on port {port}")
+            raise RunFailure(f"{what} exited with status {proc.returncode} before listening on port {port}")
         try:
             with socket.create_connection(("127.0.0.1", port), timeout=0.2):
                 return
         except OSError:
             time.sleep(0.02)
-    raise FrontendError(f"{what} did not listen on port {port} within {timeout_s} s")
+    raise RunFailure(f"{what} did not listen on port {port} within {timeout_s} s")
 
 
 def stop(proc):
@@ -865,7 +869,9 @@ def main(argv):
         failures.append(f"the engine did not finish within {args.timeout} s and was killed")
     elif not result["sent"]:
         failures.append("the engine never connected")
-    if result["engine_status"] != 0 and not result["timed_out"]:
+    if result["timed_out"]:
+        pass
+    elif result["engine_status"] != 0:
         failures.append(f"the engine exited with status {result['engine_status']} (log: {engine_log_path})")
     elif not result["finished"]:
         failures.append(f"the engine ended without SlicingFinished (log: {engine_log_path})")
@@ -889,7 +895,7 @@ if __name__ == "__main__":
         code = main(sys.argv[1:])
     except FrontendError as e:
         print(f"real-engine: error: {e}", file=sys.stderr)
-        code = 2
+        code = 1 if isinstance(e, RunFailure) else 2
     sys.stdout.flush()
     sys.stderr.flush()
     # python3-arcus may hang closing a socket whose peer is gone: leave without tearing down.
