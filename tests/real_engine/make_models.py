@@ -2,12 +2,22 @@
 """Test models for the real-engine tests, written as STL by the project's own code.
 
     make_models.py cube --size 20 --output cube.stl [--ascii]
+    make_models.py cylinder --size 30 --output cylinder.stl
+    make_models.py overhangs --size 30 --output overhangs.stl
 
-A cube is 12 triangles with outward normals (counter-clockwise seen from outside), its lower
+Every triangle is wound counter-clockwise seen from outside (outward normals), the model's lower
 corner at the origin; the frontend places it on the plate as Cura would.
+
+- cube: edge SIZE, 12 triangles.
+- cylinder: diameter SIZE, height SIZE, 96 sides.
+- overhangs: a part SIZE long with steep overhangs and islands: a base plate, two pillars (two
+  islands per layer over their height), a flat bridge between them and, above it, a cap whose
+  sides lean out 58 degrees from the vertical. Separate closed solids that touch face to face;
+  Cura unites them (meshfix_union_all, on by default).
 """
 
 import argparse
+import math
 import struct
 import sys
 
@@ -30,6 +40,53 @@ def cube(size):
         tris.append((v[a], v[b], v[c]))
         tris.append((v[a], v[c], v[d]))
     return tris
+
+
+def prism(bottom, top):
+    """A closed solid between two rings of the same length, each counter-clockwise seen from
+    above: bottom and top are lists of (x, y, z)."""
+    n = len(bottom)
+    assert n == len(top) and n >= 3
+    tris = []
+    for i in range(1, n - 1):
+        tris.append((bottom[0], bottom[i + 1], bottom[i]))  # seen from below: clockwise from above
+        tris.append((top[0], top[i], top[i + 1]))
+    for i in range(n):
+        j = (i + 1) % n
+        tris.append((bottom[i], bottom[j], top[j]))
+        tris.append((bottom[i], top[j], top[i]))
+    return tris
+
+
+def rect(x0, y0, x1, y1, z):
+    return [(x0, y0, z), (x1, y0, z), (x1, y1, z), (x0, y1, z)]
+
+
+def box(x0, y0, z0, x1, y1, z1):
+    return prism(rect(x0, y0, x1, y1, z0), rect(x0, y0, x1, y1, z1))
+
+
+def cylinder(size, sides=96):
+    r = float(size) / 2.0
+    ring = lambda z: [(r + r * math.cos(2 * math.pi * i / sides), r + r * math.sin(2 * math.pi * i / sides), z)  # noqa: E731
+                      for i in range(sides)]
+    return prism(ring(0.0), ring(float(size)))
+
+
+def overhangs(size):
+    k = float(size) / 30.0  # the part is drawn for 30 mm and scaled
+    lean = 8.0 / 5.0  # the cap's sides: 8 mm out over 5 mm up, 58 degrees from the vertical
+    tris = box(0, 0, 0, 30 * k, 14 * k, 2 * k)                      # base plate
+    tris += box(3 * k, 4 * k, 2 * k, 9 * k, 10 * k, 14 * k)         # pillar (island 1)
+    tris += box(21 * k, 4 * k, 2 * k, 27 * k, 10 * k, 14 * k)       # pillar (island 2)
+    tris += box(3 * k, 4 * k, 14 * k, 27 * k, 10 * k, 16 * k)       # bridge, flat underside
+    out = 5 * k * lean
+    tris += prism(rect(3 * k, 4 * k, 27 * k, 10 * k, 16 * k),       # cap leaning out on all sides
+                  rect(3 * k - out, 4 * k - out, 27 * k + out, 10 * k + out, 21 * k))
+    return tris
+
+
+MODELS = {"cube": cube, "cylinder": cylinder, "overhangs": overhangs}
 
 
 def normal(t):
@@ -65,14 +122,14 @@ def write_ascii(path, name, tris):
 
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("model", choices=("cube",))
-    ap.add_argument("--size", type=float, default=20.0, help="edge length in mm")
+    ap.add_argument("model", choices=sorted(MODELS))
+    ap.add_argument("--size", type=float, default=20.0, help="the model's size in mm (see above)")
     ap.add_argument("--output", required=True)
     ap.add_argument("--ascii", action="store_true", help="ASCII instead of binary STL")
     args = ap.parse_args(argv)
     if args.size <= 0:
         ap.error(f"--size {args.size}: must be positive")
-    tris = cube(args.size)
+    tris = MODELS[args.model](args.size)
     (write_ascii if args.ascii else write_binary)(args.output, f"maam {args.model}", tris)
     print(f"{args.output}: {args.model}, {len(tris)} triangles", file=sys.stderr)
     return 0

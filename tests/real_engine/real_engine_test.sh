@@ -22,46 +22,74 @@ slice() {  # NAME MODEL MAAM [ARGS...]: one real slice; its exit status is the t
 }
 seconds() { json "$1.json" "d['engine_seconds']"; }
 
+layers() { grep '^;LAYER:' "$1" | tr '\n' ' '; }
+within() {  # A B REL: |A - B| <= REL * |A|
+  python3 -c "import sys; a, b, r = map(float, sys.argv[1:]); sys.exit(0 if abs(a - b) <= r * abs(a) else 1)" "$@"
+}
+
+# The three slices of a model and the checks every model gets: NAME MODEL.stl MIN_LINES
+check_model() {
+  local name="$1" model="$2" min_lines="$3" lines chunks count want got first
+  slice absent "$model" absent || fail "the engine failed without a plugin"
+  slice off "$model" off || fail "maam off: the engine or the plugin failed: $(tail -3 off.err)"
+  [ "$(json off.json "d['plugin_alive_after_slice']")" = True ] || fail "maam off: the plugin did not survive the slice"
+  cmp off.gcode absent.gcode || fail "maam off: not byte-identical to the slice with no plugin registered"
+  slice on "$model" on || fail "maam on: the engine or the plugin failed: $(tail -3 on.err)"
+  [ "$(json on.json "d['finished'] and d['engine_status'] == 0 and not d['retries']")" = True ] \
+    || fail "maam on: the engine did not finish normally at the first attempt"
+  cmp -s on.gcode absent.gcode && fail "maam on: the output equals the engine's own G-code"
+  lines="$(json absent.gcode.stats.json "d['lines']")"
+  chunks="$(json absent.json "d['gcode_chunks']")"
+  count="$(sed -n 's/^;LAYER_COUNT://p' absent.gcode)"
+  [ "$lines" -gt "$min_lines" ] || fail "the engine's $name has only $lines lines (the case needs more than $min_lines)"
+  # The engine flushes its G-code at least once a layer.
+  [ "$chunks" -ge "$count" ] || fail "$chunks G-code chunks for $count layers"
+  [ "$(json on.json "d['gcode_chunks']")" = "$chunks" ] \
+    || fail "maam on: $(json on.json "d['gcode_chunks']") chunks, without a plugin $chunks"
+  want="$(json absent.gcode.stats.json "d['extruding_moves']")"
+  got="$(json on.gcode.stats.json "d['extruding_moves']")"
+  [ "$want" -gt 1000 ] || fail "the engine's $name has only $want extruding moves"
+  [ "$got" = "$want" ] || fail "maam on: $got extruding moves, the engine wrote $want"
+  within "$(json absent.gcode.stats.json "d['total_e']")" "$(json on.gcode.stats.json "d['total_e']")" 1e-5 \
+    || fail "maam on: total E $(json on.gcode.stats.json "d['total_e']"), the engine's $(json absent.gcode.stats.json "d['total_e']")"
+  [ "$(layers absent.gcode)" = "$(seq 0 $((count - 1)) | sed 's/^/;LAYER:/' | tr '\n' ' ')" ] \
+    || fail "the engine's own layers are not 0..$((count - 1)) in order"
+  [ "$(layers on.gcode)" = "$(layers absent.gcode)" ] || fail "maam on: the layers do not come back once each and in order"
+  first="$(json on.gcode.stats.json "d['first_maam_comment'] or ''")"
+  [[ "$first" == *"profile reference_platform_bc"*"collision checking on"* ]] \
+    || fail "maam on: the first '; maam' comment does not name the profile and collision checking: '$first'"
+  echo "$name: $lines lines, $chunks G-code chunks, $count layers, $want extruding moves" \
+       "(total E $(json absent.gcode.stats.json "d['total_e']"))"
+  echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
+       "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
+  echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
+}
+
 case "$case_name" in
   cube)
     # A 20 mm cube as Cura slices it by default (0.1 mm layers, brim, 20 % infill).
     mkdir -p bin asc
     python3 "$src/tests/real_engine/make_models.py" cube --size 20 --output bin/cube.stl 2>/dev/null
     python3 "$src/tests/real_engine/make_models.py" cube --size 20 --output asc/cube.stl --ascii 2>/dev/null
-    slice absent bin/cube.stl absent || fail "the engine failed without a plugin"
-    slice absent2 bin/cube.stl absent || fail "the engine failed without a plugin (second run)"
+    slice first bin/cube.stl absent || fail "the engine failed without a plugin"
+    slice second bin/cube.stl absent || fail "the engine failed without a plugin (second run)"
     # The engine writes nothing time-dependent: two slices of the same model are identical.
-    cmp absent.gcode absent2.gcode || fail "two slices without a plugin differ: the engine's output is not reproducible"
+    cmp first.gcode second.gcode || fail "two slices without a plugin differ: the engine's output is not reproducible"
     slice ascii asc/cube.stl absent || fail "the engine failed on the ASCII STL"
-    cmp absent.gcode ascii.gcode || fail "the ASCII and the binary STL of the same cube slice differently"
-    slice off bin/cube.stl off || fail "maam off: the engine or the plugin failed: $(tail -3 off.err)"
-    [ "$(json off.json "d['plugin_alive_after_slice']")" = True ] || fail "maam off: the plugin did not survive the slice"
-    cmp off.gcode absent.gcode || fail "maam off: not byte-identical to the slice with no plugin registered"
-    slice on bin/cube.stl on || fail "maam on: the engine or the plugin failed: $(tail -3 on.err)"
-    [ "$(json on.json "d['finished'] and d['engine_status'] == 0")" = True ] || fail "maam on: the engine did not finish normally"
-    cmp -s on.gcode absent.gcode && fail "maam on: the output equals the engine's own G-code"
-    want="$(json absent.gcode.stats.json "d['extruding_moves']")"
-    got="$(json on.gcode.stats.json "d['extruding_moves']")"
-    [ "$want" -gt 1000 ] || fail "the engine's cube has only $want extruding moves"
-    [ "$got" = "$want" ] || fail "maam on: $got extruding moves, the engine wrote $want"
-    python3 - absent.gcode.stats.json on.gcode.stats.json <<'PY' || fail "maam on: total E differs from the engine's"
-import json, sys
-a, b = (json.load(open(p))["total_e"] for p in sys.argv[1:])
-sys.exit(0 if abs(a - b) <= 1e-5 * abs(a) else 1)
-PY
-    layers() { grep '^;LAYER:' "$1" | tr '\n' ' '; }
-    count="$(sed -n 's/^;LAYER_COUNT://p' absent.gcode)"
-    [ "$(layers absent.gcode)" = "$(seq 0 $((count - 1)) | sed 's/^/;LAYER:/' | tr '\n' ' ')" ] \
-      || fail "the engine's own layers are not 0..$((count - 1)) in order"
-    [ "$(layers on.gcode)" = "$(layers absent.gcode)" ] || fail "maam on: the layers do not come back once each and in order"
-    first="$(json on.gcode.stats.json "d['first_maam_comment'] or ''")"
-    [[ "$first" == *"profile reference_platform_bc"*"collision checking on"* ]] \
-      || fail "maam on: the first '; maam' comment does not name the profile and collision checking: '$first'"
-    echo "cube: $(json absent.gcode.stats.json "d['lines']") lines, $(json absent.json "d['gcode_chunks']") chunks," \
-         "$want extruding moves (total E $(json absent.gcode.stats.json "d['total_e']"))"
-    echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
-         "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
-    echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
+    cmp first.gcode ascii.gcode || fail "the ASCII and the binary STL of the same cube slice differently"
+    check_model cube bin/cube.stl 1000
+    ;;
+  cylinder)
+    # 30 mm across and high, 300 layers: more than 50,000 lines in some 300 chunks.
+    python3 "$src/tests/real_engine/make_models.py" cylinder --size 30 --output cylinder.stl 2>/dev/null
+    check_model cylinder cylinder.stl 50000
+    ;;
+  overhangs)
+    # Two pillars (two islands a layer), a flat bridge and a cap leaning out 58 degrees.
+    python3 "$src/tests/real_engine/make_models.py" overhangs --size 30 --output overhangs.stl 2>/dev/null
+    check_model overhangs overhangs.stl 1000
+    # Between the islands the engine retracts: its G-code has many primes (unretracts).
+    [ "$(json absent.gcode.stats.json "d['primes']")" -gt 50 ] || fail "the islands gave the engine's G-code few retractions"
     ;;
   *) fail "unknown case $case_name" ;;
 esac
