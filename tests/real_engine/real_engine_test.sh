@@ -23,6 +23,10 @@ slice() {  # NAME MODEL MAAM [ARGS...]: one real slice; its exit status is the t
 seconds() { json "$1.json" "d['engine_seconds']"; }
 
 layers() { grep '^;LAYER:' "$1" | tr '\n' ' '; }
+body() {  # the file without the settings block the frontend appends (it must have one)
+  grep -q '^;SETTING_3 ' "$1" || fail "$1 has no ;SETTING_3 block"
+  sed '/^;SETTING_3 /,$d' "$1"
+}
 within() {  # A B REL: |A - B| <= REL * |A|
   python3 -c "import sys; a, b, r = map(float, sys.argv[1:]); sys.exit(0 if abs(a - b) <= r * abs(a) else 1)" "$@"
 }
@@ -58,10 +62,25 @@ check_model() {
   first="$(json on.gcode.stats.json "d['first_maam_comment'] or ''")"
   [[ "$first" == *"profile reference_platform_bc"*"collision checking on"* ]] \
     || fail "maam on: the first '; maam' comment does not name the profile and collision checking: '$first'"
+  # Re-read by the project's executor under the profile. No command re-reads a given file, but
+  # maam-plan re-reads what it writes (its report's "executed"): planned from the engine's own
+  # G-code it must write exactly what came back through the engine, so its counts are that text's.
+  # The frontend's settings block (;SETTING_3, the user's values) is no G-code: left out of both.
+  body absent.gcode > engine_body.gcode
+  body on.gcode > on_body.gcode
+  "$build/maam-plan" --input engine_body.gcode --machine "$src/machine_profiles/reference_platform_bc.json" \
+    --output plan.gcode --report plan.json 2> plan.err || fail "maam-plan on the engine's G-code: $(tail -2 plan.err)"
+  cmp plan.gcode on_body.gcode || fail "maam on through the engine differs from maam-plan on the engine's own G-code"
+  [ "$(json plan.json "'error' not in d['executed'] and d['executed']['extruding_segments']")" = "$want" ] \
+    || fail "the executor re-read $(json plan.json "d['executed']") extruding segments, the engine wrote $want"
+  [ "$(json plan.json "d['executed']['below_band'] + d['executed']['above_band']")" = 0 ] \
+    || fail "re-read under the profile: segments outside the band: $(json plan.json "d['executed']")"
   echo "$name: $lines lines, $chunks G-code chunks, $count layers, $want extruding moves" \
        "(total E $(json absent.gcode.stats.json "d['total_e']"))"
   echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
        "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
+  echo "re-read under the profile: $(json plan.json "d['executed']['extruding_segments']") extruding segments, 0 outside the band," \
+       "print time $(json plan.json "round(d['executed']['print_time_s'])") s"
   echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
 }
 
