@@ -75,12 +75,22 @@ check_model() {
     || fail "the executor re-read $(json plan.json "d['executed']") extruding segments, the engine wrote $want"
   [ "$(json plan.json "d['executed']['below_band'] + d['executed']['above_band']")" = 0 ] \
     || fail "re-read under the profile: segments outside the band: $(json plan.json "d['executed']")"
+  # maam-host fed the engine's own G-code (the text the engine sends the plugin) with the setting
+  # the frontend changed: the same bytes as through the real engine, though it cuts the text into
+  # other calls than the engine's flushes.
+  echo '{"maam_enable": true}' > host_settings.json
+  "$build/maam-host" --plugin "$build/maam-plugin" --plugin-arg=--profiles --plugin-arg="$src/machine_profiles" \
+    --input engine_body.gcode --settings host_settings.json --style per-layer --output host.gcode \
+    --summary host.json 2> host.err || fail "maam-host: $(tail -2 host.err)"
+  cmp host.gcode on_body.gcode || fail "maam-host's answer differs from the real engine's maam-on output"
   echo "$name: $lines lines, $chunks G-code chunks, $count layers, $want extruding moves" \
        "(total E $(json absent.gcode.stats.json "d['total_e']"))"
   echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
        "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
   echo "re-read under the profile: $(json plan.json "d['executed']['extruding_segments']") extruding segments, 0 outside the band," \
        "print time $(json plan.json "round(d['executed']['print_time_s'])") s"
+  echo "maam-host: the same bytes in $(json host.json "d['slices']['first']['calls']") calls" \
+       "(the engine: $chunks chunks and the prefix)"
   echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
 }
 
