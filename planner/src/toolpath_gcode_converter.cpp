@@ -38,6 +38,8 @@ ToolpathGcodeConverter::ToolpathGcodeConverter(MachineProfile profile, PlannerSe
     : profile_(std::move(profile)), settings_(settings), chain_(profile_.chain()), words_(profile_, true),
       collision_(std::move(collision)) {
   report_.collision = collision_.has_value();
+  // The machine may stand anywhere when the host's file starts: the first move states every axis.
+  words_.forget_pose();
 }
 
 Vec3 ToolpathGcodeConverter::offset() const {
@@ -98,13 +100,16 @@ void ToolpathGcodeConverter::note(std::string& out, std::size_t line, const std:
   report_.notes.push_back({line, message});
 }
 
-void ToolpathGcodeConverter::preamble(std::string& out) {
+void ToolpathGcodeConverter::preamble(std::string& out, bool relative_e) {
   if (preamble_done_) return;
   preamble_done_ = true;
   out += fmt::format("; maam {}: machine axes for profile {} (dialect {}), singular angle {:.3f} deg, collision checking {}\n",
                      version(), profile_.name, to_string(profile_.dialect), rad_to_deg(settings_.singular_angle_rad),
                      collision_ ? "on (head and platform against the material printed before)" : "off");
   out += "G90\n";
+  // Marlin and the firmwares that follow it make E absolute again on G90: the host's mode is
+  // restated (an extruder axis is absolute anyway).
+  if (!profile_.extruder_is_axis()) out += relative_e ? "M83\n" : "M82\n";
   if (profile_.dialect == Dialect::inverse_time) out += "G93\n";
   else if (profile_.dialect != Dialect::marlin) out += "G94\n";
 }
@@ -387,7 +392,7 @@ void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& w
       non_moving_line(out, unit_[i]);
       continue;
     }
-    preamble(out);
+    preamble(out, l.relative_e);
     if (!l.extruding()) {
       previous_id = kNone;
       travel_line(out, l, waypoints.start_of_run_after(unit_, i), unit_plan);
@@ -444,7 +449,7 @@ void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
 void ToolpathGcodeConverter::non_moving_line(std::string& out, const UnitLine& u) {
   const ToolpathLine& l = u.line;
   if (l.has_e && l.e_amount_mm != 0.0) {
-    preamble(out);
+    preamble(out, l.relative_e);
     // Retractions and primes: only the extruder moves, at the host's feed.
     const double speed = l.feed_mm_min > 0.0 ? l.feed_mm_min / 60.0 : profile_.travel.retract_speed_mm_s;
     extrude_only(out, l.e_text, l.e_amount_mm, speed);

@@ -158,6 +158,34 @@ TEST(ToolpathGcodeConverter, AbsoluteExtrusionIsKeptAndSkippedSegmentsResetTheCo
   EXPECT_NE(out.find(" E4"), std::string::npos);
 }
 
+// G90 makes E absolute again on Marlin and the firmwares that follow it: after the G90 of our
+// preamble the host's extrusion mode is restated, so a relative-E slice still extrudes everywhere.
+// And the machine is not assumed to stand at B0 C0: the first move names every axis.
+TEST(ToolpathGcodeConverter, PreambleRestatesTheExtrusionModeAndTheFirstMoveNamesEveryAxis) {
+  for (const char* mode : {"M83", "M82"}) {
+    const bool relative = std::string_view(mode) == "M83";
+    const std::string text = std::string(mode) + "\nG92 E0\n;LAYER:0\nG0 X10 Y10 Z0.2\nG1 X20 Y10 E" + (relative ? "0.5" : "0.5") +
+                             "\nG1 X20 Y20 E" + (relative ? "0.5" : "1") + "\n";
+    const MachineProfile profile = test::reference_machine(Dialect::marlin);
+    ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+    const std::string out = c.convert(text);
+    EXPECT_NE(out.find(std::string("G90\n") + mode + "\n"), std::string::npos) << mode << ":\n" << out;
+    std::istringstream lines(out);
+    std::string first_move;
+    for (std::string line; std::getline(lines, line);)
+      if ((line.starts_with("G0 ") || line.starts_with("G1 ")) && line.find(" X") != std::string::npos) {
+        first_move = line;
+        break;
+      }
+    for (const char* word : {" X", " Y", " Z", " B", " C"})
+      EXPECT_NE(first_move.find(word), std::string::npos) << mode << ": " << word << " missing from " << first_move;
+    std::istringstream in(out);
+    const ExecutionStats e = execute_gcode(in, profile);
+    EXPECT_EQ(e.extruding_segments, 2u) << mode;
+    EXPECT_NEAR(e.filament_mm, 1.0, 1e-9) << mode;
+  }
+}
+
 // Through a LinuxCNC profile the host's E becomes the extruder axis, absolute; the host's
 // M82/M83/G92 E lines go (with one note), and the machine extrudes what the host asked for.
 TEST(ToolpathGcodeConverter, LinuxcncGetsTheExtruderAxisAbsoluteFromEitherHostMode) {

@@ -118,7 +118,8 @@ class ToolpathGcodeConverter {
   //! The segment from local waypoint a to b, with its break when the plan has one.
   void extruding_line(std::string& out, const ToolpathLine& l, std::size_t a, std::size_t b, const UnitPlan& unit_plan);
   void note(std::string& out, std::size_t line, const std::string& message);
-  void preamble(std::string& out);
+  //! The first time: our comment, G90, the host's extrusion mode restated, the feed mode.
+  void preamble(std::string& out, bool relative_e);
   WrittenPose pose_of(const AxisConfig& q) const;
   std::optional<AxisConfig> nearest_ik(const Vec3& tip, const Vec3& n) const;
   void write_move(std::string& out, const char* g, const WrittenPose& to, std::string_view e_text, double time_s);
