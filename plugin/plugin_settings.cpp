@@ -41,7 +41,8 @@ PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& v
   if (const std::string* v = find(values, "maam_profile_file")) s.profile_file = *v;
   if (const std::string* v = find(values, "maam_singular_angle"); v && !v->empty()) {
     const auto x = as_number(*v);
-    if (x && *x > 0.0 && *x < 45.0) s.singular_angle_deg = *x;
+    if (x && *x == 0.0) {}  // the setting's default: the profile's angle
+    else if (x && *x > 0.0 && *x < 45.0) s.singular_angle_deg = *x;
     else s.problems.push_back("maam_singular_angle = '" + *v + "' is not a number in (0, 45) deg: the profile's angle is used");
   }
   if (const std::string* v = find(values, "maam_collision")) {

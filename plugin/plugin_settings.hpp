@@ -13,7 +13,7 @@ struct PluginSettings {
   bool enable = false;                    //!< maam_enable: the checkbox
   std::string machine = "reference_platform_bc";  //!< maam_machine
   std::string profile_file;               //!< maam_profile_file: a vendor's own profile (wins when set)
-  std::optional<double> singular_angle_deg;  //!< maam_singular_angle
+  std::optional<double> singular_angle_deg;  //!< maam_singular_angle; 0 (the default) or absent: the profile's
   bool collision = true;                  //!< maam_collision: on unless switched off, as for maam-plan
   std::vector<std::string> problems;      //!< values that could not be used, with what was done
 };

@@ -25,4 +25,6 @@ if(MAAM_BUILD_TESTS)
   add_test(NAME cura.package_is_valid
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_package.py ${MAAM_CURAPACKAGE}
             ${PROJECT_SOURCE_DIR}/machine_profiles)
+  add_test(NAME cura.registration_follows_binary_and_checkbox
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/cura/backend_plugin_test.py ${CMAKE_CURRENT_SOURCE_DIR}/maam)
 endif()

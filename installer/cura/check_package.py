@@ -21,18 +21,24 @@ for n in names:
         except ValueError as e:
             sys.exit(f"{n}: invalid JSON: {e}")
 plugin = json.loads(z.read("files/plugins/maam/plugin.json"))
-assert plugin["id"] == "maam" and plugin["api"] == "8" and plugin["supported_sdk_versions"] == ["8.4.0"], plugin
-assert json.loads(z.read("package.json"))["package_id"] == "maam"
+# Backend plugins came with Cura 5.5 (SDK 8.5.0): no "api" that would claim 5.0 to 5.4 too.
+assert plugin["id"] == "maam" and "api" not in plugin, plugin
+assert plugin["supported_sdk_versions"] and all(v.startswith("8.") and int(v.split(".")[1]) >= 5
+                                                for v in plugin["supported_sdk_versions"]), plugin
+meta = json.loads(z.read("package.json"))
+assert meta["package_id"] == "maam" and meta["sdk_version"] == 8 and meta["sdk_version_semver"] == "8.5.0", meta
 settings = json.loads(z.read("files/plugins/maam/maam_settings.def.json"))["maam"]["children"]
 for key, kind in [("maam_enable", "bool"), ("maam_machine", "enum"), ("maam_profile_file", "str"),
                   ("maam_singular_angle", "float"), ("maam_collision", "bool")]:
     assert settings[key]["type"] == kind, key
 assert settings["maam_machine"]["default_value"] == "reference_platform_bc"
+assert settings["maam_singular_angle"]["default_value"] == 0, "the profile's angle unless the user changes it"
 shipped = {f[:-5] for f in os.listdir(profiles) if f.endswith(".json") and not f.endswith(".schema.json")}
 offered = set(settings["maam_machine"]["options"])
 if shipped - offered:
     sys.exit(f"shipped profiles not offered by maam_machine: {sorted(shipped - offered)}")
 init = z.read("files/plugins/maam/__init__.py").decode()
 assert "BackendPlugin" in init and "101" in init and "def register" in init and "definition_file_paths" in init
+assert "def usePlugin" in init, "a missing binary or an unticked checkbox must not register the plugin"
 info = z.getinfo("files/plugins/maam/maam-plugin")
 print(f"{package}: {len(names)} files, plugin binary {info.file_size} bytes")

@@ -41,6 +41,10 @@ TEST(PluginSettings, UnusableValuesAreReportedNotFatal) {
   const PluginSettings t = parse_plugin_settings({{"x__maam_singular_angle", "4.5"}});
   ASSERT_TRUE(t.singular_angle_deg.has_value());
   EXPECT_DOUBLE_EQ(*t.singular_angle_deg, 4.5);
+  // 0 is the Cura setting's default: the profile decides, and nothing is wrong.
+  const PluginSettings u = parse_plugin_settings({{"_plugin__maam__0_1_0__maam_singular_angle", "0"}});
+  EXPECT_FALSE(u.singular_angle_deg.has_value());
+  EXPECT_TRUE(u.problems.empty());
 }
 
 TEST(SemverRange, JudgesLikeTheEngine) {
