@@ -107,6 +107,21 @@ case "$case_name" in
     slice ascii asc/cube.stl absent || fail "the engine failed on the ASCII STL"
     cmp first.gcode ascii.gcode || fail "the ASCII and the binary STL of the same cube slice differently"
     check_model cube bin/cube.stl 1000
+    # Relative extrusion, M83 given in the start code before the first move (so before maam's
+    # preamble and its G90, which makes E absolute again on Marlin) and two equal extruding moves
+    # before the engine states M83 itself (read as absolute, the second would not extrude): every
+    # extruding move and the total E still the engine's.
+    start=$'M83 ;relative extrusion from the start\nG28 ;Home\nG1 Z15.0 F6000\nG1 X10 Y10 E2 F600\nG1 X20 Y10 E2'
+    rel=(--setting relative_extrusion=True --setting "machine_start_gcode=$start")
+    slice rel_absent bin/cube.stl absent "${rel[@]}" || fail "relative extrusion: the engine failed without a plugin"
+    slice rel_on bin/cube.stl on "${rel[@]}" || fail "relative extrusion, maam on: $(tail -3 rel_on.err)"
+    grep -q '^M83 ;relative extrusion from the start' rel_on.gcode || fail "relative extrusion: the start code is not in the output"
+    want="$(json rel_absent.gcode.stats.json "d['extruding_moves']")"
+    got="$(json rel_on.gcode.stats.json "d['extruding_moves']")"
+    [ "$got" = "$want" ] || fail "relative extrusion, maam on: $got extruding moves, the engine wrote $want"
+    within "$(json rel_absent.gcode.stats.json "d['total_e']")" "$(json rel_on.gcode.stats.json "d['total_e']")" 1e-5 \
+      || fail "relative extrusion, maam on: total E $(json rel_on.gcode.stats.json "d['total_e']"), the engine's $(json rel_absent.gcode.stats.json "d['total_e']")"
+    echo "relative extrusion: $got extruding moves, total E $(json rel_on.gcode.stats.json "d['total_e']") as the engine's"
     ;;
   cylinder)
     # 30 mm across and high, 300 layers: more than 50,000 lines in some 300 chunks.
