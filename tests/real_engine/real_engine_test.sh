@@ -22,46 +22,118 @@ slice() {  # NAME MODEL MAAM [ARGS...]: one real slice; its exit status is the t
 }
 seconds() { json "$1.json" "d['engine_seconds']"; }
 
+layers() { grep '^;LAYER:' "$1" | tr '\n' ' '; }
+body() {  # the file without the settings block the frontend appends (it must have one)
+  grep -q '^;SETTING_3 ' "$1" || fail "$1 has no ;SETTING_3 block"
+  sed '/^;SETTING_3 /,$d' "$1"
+}
+within() {  # A B REL: |A - B| <= REL * |A|
+  python3 -c "import sys; a, b, r = map(float, sys.argv[1:]); sys.exit(0 if abs(a - b) <= r * abs(a) else 1)" "$@"
+}
+
+# The three slices of a model and the checks every model gets: NAME MODEL.stl MIN_LINES
+check_model() {
+  local name="$1" model="$2" min_lines="$3" lines chunks count want got first
+  slice absent "$model" absent || fail "the engine failed without a plugin"
+  slice off "$model" off || fail "maam off: the engine or the plugin failed: $(tail -3 off.err)"
+  [ "$(json off.json "d['plugin_alive_after_slice']")" = True ] || fail "maam off: the plugin did not survive the slice"
+  cmp off.gcode absent.gcode || fail "maam off: not byte-identical to the slice with no plugin registered"
+  slice on "$model" on || fail "maam on: the engine or the plugin failed: $(tail -3 on.err)"
+  [ "$(json on.json "d['finished'] and d['engine_status'] == 0 and not d['retries']")" = True ] \
+    || fail "maam on: the engine did not finish normally at the first attempt"
+  cmp -s on.gcode absent.gcode && fail "maam on: the output equals the engine's own G-code"
+  lines="$(json absent.gcode.stats.json "d['lines']")"
+  chunks="$(json absent.json "d['gcode_chunks']")"
+  count="$(sed -n 's/^;LAYER_COUNT://p' absent.gcode)"
+  [ "$lines" -gt "$min_lines" ] || fail "the engine's $name has only $lines lines (the case needs more than $min_lines)"
+  # The engine flushes its G-code at least once a layer.
+  [ "$chunks" -ge "$count" ] || fail "$chunks G-code chunks for $count layers"
+  [ "$(json on.json "d['gcode_chunks']")" = "$chunks" ] \
+    || fail "maam on: $(json on.json "d['gcode_chunks']") chunks, without a plugin $chunks"
+  want="$(json absent.gcode.stats.json "d['extruding_moves']")"
+  got="$(json on.gcode.stats.json "d['extruding_moves']")"
+  [ "$want" -gt 1000 ] || fail "the engine's $name has only $want extruding moves"
+  [ "$got" = "$want" ] || fail "maam on: $got extruding moves, the engine wrote $want"
+  within "$(json absent.gcode.stats.json "d['total_e']")" "$(json on.gcode.stats.json "d['total_e']")" 1e-5 \
+    || fail "maam on: total E $(json on.gcode.stats.json "d['total_e']"), the engine's $(json absent.gcode.stats.json "d['total_e']")"
+  [ "$(layers absent.gcode)" = "$(seq 0 $((count - 1)) | sed 's/^/;LAYER:/' | tr '\n' ' ')" ] \
+    || fail "the engine's own layers are not 0..$((count - 1)) in order"
+  [ "$(layers on.gcode)" = "$(layers absent.gcode)" ] || fail "maam on: the layers do not come back once each and in order"
+  first="$(json on.gcode.stats.json "d['first_maam_comment'] or ''")"
+  [[ "$first" == *"profile reference_platform_bc"*"collision checking on"* ]] \
+    || fail "maam on: the first '; maam' comment does not name the profile and collision checking: '$first'"
+  # Re-read by the project's executor under the profile. No command re-reads a given file, but
+  # maam-plan re-reads what it writes (its report's "executed"): planned from the engine's own
+  # G-code it must write exactly what came back through the engine, so its counts are that text's.
+  # The frontend's settings block (;SETTING_3, the user's values) is no G-code: left out of both.
+  body absent.gcode > engine_body.gcode
+  body on.gcode > on_body.gcode
+  "$build/maam-plan" --input engine_body.gcode --machine "$src/machine_profiles/reference_platform_bc.json" \
+    --output plan.gcode --report plan.json 2> plan.err || fail "maam-plan on the engine's G-code: $(tail -2 plan.err)"
+  cmp plan.gcode on_body.gcode || fail "maam on through the engine differs from maam-plan on the engine's own G-code"
+  [ "$(json plan.json "'error' not in d['executed'] and d['executed']['extruding_segments']")" = "$want" ] \
+    || fail "the executor re-read $(json plan.json "d['executed']") extruding segments, the engine wrote $want"
+  [ "$(json plan.json "d['executed']['below_band'] + d['executed']['above_band']")" = 0 ] \
+    || fail "re-read under the profile: segments outside the band: $(json plan.json "d['executed']")"
+  # maam-host fed the engine's own G-code (the text the engine sends the plugin) with the setting
+  # the frontend changed: the same bytes as through the real engine, though it cuts the text into
+  # other calls than the engine's flushes.
+  echo '{"maam_enable": true}' > host_settings.json
+  "$build/maam-host" --plugin "$build/maam-plugin" --plugin-arg=--profiles --plugin-arg="$src/machine_profiles" \
+    --input engine_body.gcode --settings host_settings.json --style per-layer --output host.gcode \
+    --summary host.json 2> host.err || fail "maam-host: $(tail -2 host.err)"
+  cmp host.gcode on_body.gcode || fail "maam-host's answer differs from the real engine's maam-on output"
+  echo "$name: $lines lines, $chunks G-code chunks, $count layers, $want extruding moves" \
+       "(total E $(json absent.gcode.stats.json "d['total_e']"))"
+  echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
+       "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
+  echo "re-read under the profile: $(json plan.json "d['executed']['extruding_segments']") extruding segments, 0 outside the band," \
+       "print time $(json plan.json "round(d['executed']['print_time_s'])") s"
+  echo "maam-host: the same bytes in $(json host.json "d['slices']['first']['calls']") calls" \
+       "(the engine: $chunks chunks and the prefix)"
+  echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
+}
+
 case "$case_name" in
   cube)
     # A 20 mm cube as Cura slices it by default (0.1 mm layers, brim, 20 % infill).
     mkdir -p bin asc
     python3 "$src/tests/real_engine/make_models.py" cube --size 20 --output bin/cube.stl 2>/dev/null
     python3 "$src/tests/real_engine/make_models.py" cube --size 20 --output asc/cube.stl --ascii 2>/dev/null
-    slice absent bin/cube.stl absent || fail "the engine failed without a plugin"
-    slice absent2 bin/cube.stl absent || fail "the engine failed without a plugin (second run)"
+    slice first bin/cube.stl absent || fail "the engine failed without a plugin"
+    slice second bin/cube.stl absent || fail "the engine failed without a plugin (second run)"
     # The engine writes nothing time-dependent: two slices of the same model are identical.
-    cmp absent.gcode absent2.gcode || fail "two slices without a plugin differ: the engine's output is not reproducible"
+    cmp first.gcode second.gcode || fail "two slices without a plugin differ: the engine's output is not reproducible"
     slice ascii asc/cube.stl absent || fail "the engine failed on the ASCII STL"
-    cmp absent.gcode ascii.gcode || fail "the ASCII and the binary STL of the same cube slice differently"
-    slice off bin/cube.stl off || fail "maam off: the engine or the plugin failed: $(tail -3 off.err)"
-    [ "$(json off.json "d['plugin_alive_after_slice']")" = True ] || fail "maam off: the plugin did not survive the slice"
-    cmp off.gcode absent.gcode || fail "maam off: not byte-identical to the slice with no plugin registered"
-    slice on bin/cube.stl on || fail "maam on: the engine or the plugin failed: $(tail -3 on.err)"
-    [ "$(json on.json "d['finished'] and d['engine_status'] == 0")" = True ] || fail "maam on: the engine did not finish normally"
-    cmp -s on.gcode absent.gcode && fail "maam on: the output equals the engine's own G-code"
-    want="$(json absent.gcode.stats.json "d['extruding_moves']")"
-    got="$(json on.gcode.stats.json "d['extruding_moves']")"
-    [ "$want" -gt 1000 ] || fail "the engine's cube has only $want extruding moves"
-    [ "$got" = "$want" ] || fail "maam on: $got extruding moves, the engine wrote $want"
-    python3 - absent.gcode.stats.json on.gcode.stats.json <<'PY' || fail "maam on: total E differs from the engine's"
-import json, sys
-a, b = (json.load(open(p))["total_e"] for p in sys.argv[1:])
-sys.exit(0 if abs(a - b) <= 1e-5 * abs(a) else 1)
-PY
-    layers() { grep '^;LAYER:' "$1" | tr '\n' ' '; }
-    count="$(sed -n 's/^;LAYER_COUNT://p' absent.gcode)"
-    [ "$(layers absent.gcode)" = "$(seq 0 $((count - 1)) | sed 's/^/;LAYER:/' | tr '\n' ' ')" ] \
-      || fail "the engine's own layers are not 0..$((count - 1)) in order"
-    [ "$(layers on.gcode)" = "$(layers absent.gcode)" ] || fail "maam on: the layers do not come back once each and in order"
-    first="$(json on.gcode.stats.json "d['first_maam_comment'] or ''")"
-    [[ "$first" == *"profile reference_platform_bc"*"collision checking on"* ]] \
-      || fail "maam on: the first '; maam' comment does not name the profile and collision checking: '$first'"
-    echo "cube: $(json absent.gcode.stats.json "d['lines']") lines, $(json absent.json "d['gcode_chunks']") chunks," \
-         "$want extruding moves (total E $(json absent.gcode.stats.json "d['total_e']"))"
-    echo "maam on: $(json on.gcode.stats.json "d['lines']") lines, $got extruding moves" \
-         "(total E $(json on.gcode.stats.json "d['total_e']")); first comment: $first"
-    echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
+    cmp first.gcode ascii.gcode || fail "the ASCII and the binary STL of the same cube slice differently"
+    check_model cube bin/cube.stl 1000
+    # Relative extrusion, M83 given in the start code before the first move (so before maam's
+    # preamble and its G90, which makes E absolute again on Marlin) and two equal extruding moves
+    # before the engine states M83 itself (read as absolute, the second would not extrude): every
+    # extruding move and the total E still the engine's.
+    start=$'M83 ;relative extrusion from the start\nG28 ;Home\nG1 Z15.0 F6000\nG1 X10 Y10 E2 F600\nG1 X20 Y10 E2'
+    rel=(--setting relative_extrusion=True --setting "machine_start_gcode=$start")
+    slice rel_absent bin/cube.stl absent "${rel[@]}" || fail "relative extrusion: the engine failed without a plugin"
+    slice rel_on bin/cube.stl on "${rel[@]}" || fail "relative extrusion, maam on: $(tail -3 rel_on.err)"
+    grep -q '^M83 ;relative extrusion from the start' rel_on.gcode || fail "relative extrusion: the start code is not in the output"
+    want="$(json rel_absent.gcode.stats.json "d['extruding_moves']")"
+    got="$(json rel_on.gcode.stats.json "d['extruding_moves']")"
+    [ "$got" = "$want" ] || fail "relative extrusion, maam on: $got extruding moves, the engine wrote $want"
+    within "$(json rel_absent.gcode.stats.json "d['total_e']")" "$(json rel_on.gcode.stats.json "d['total_e']")" 1e-5 \
+      || fail "relative extrusion, maam on: total E $(json rel_on.gcode.stats.json "d['total_e']"), the engine's $(json rel_absent.gcode.stats.json "d['total_e']")"
+    echo "relative extrusion: $got extruding moves, total E $(json rel_on.gcode.stats.json "d['total_e']") as the engine's"
+    ;;
+  cylinder)
+    # 30 mm across and high, 300 layers: more than 50,000 lines in some 300 chunks.
+    python3 "$src/tests/real_engine/make_models.py" cylinder --size 30 --output cylinder.stl 2>/dev/null
+    check_model cylinder cylinder.stl 50000
+    ;;
+  overhangs)
+    # Two pillars (two islands a layer), a flat bridge and a cap leaning out 58 degrees.
+    python3 "$src/tests/real_engine/make_models.py" overhangs --size 30 --output overhangs.stl 2>/dev/null
+    check_model overhangs overhangs.stl 1000
+    # Between the islands the engine retracts: its G-code has many primes (unretracts).
+    [ "$(json absent.gcode.stats.json "d['primes']")" -gt 50 ] || fail "the islands gave the engine's G-code few retractions"
     ;;
   *) fail "unknown case $case_name" ;;
 esac
