@@ -546,15 +546,16 @@ void read_controller(const Field& g, MachineProfile& m) {
   }
   if (!axis.present())
     g.fail("a LinuxCNC controller drives the extruder as an axis of its own: name it in \"extruder_axis\" (the "
-           "letter its INI gives the extruder, e.g. \"W\")");
+           "letter its INI gives the extruder, e.g. \"B\" where no B axis turns)");
   m.extruder_letter = read_letter(axis, "UVWABC");
 }
 
-//! LinuxCNC refuses what a generic firmware takes: E words, M82/M83, G92 E, long lines; and before
-//! an M68 that switches the kinematics it wants M66 ... L0, which waits for the queue to empty.
 //! The longest line LinuxCNC 2.9's interpreter reads: 253 characters are "Command too long".
 constexpr std::size_t kLinuxcncLineLimit = 252;
 
+//! LinuxCNC refuses what a generic firmware takes: E words, M82/M83, G92 E, long lines; and before
+//! an M68 (switchkins switches the kinematics with one) it wants M66 ... L0, which waits for motion
+//! to stop.
 void check_linuxcnc_lines(const Field& f, const std::vector<std::string>& lines, char extruder) {
   bool synced = false;
   for (std::size_t i = 0; i < lines.size(); ++i) {
@@ -580,8 +581,8 @@ void check_linuxcnc_lines(const Field& f, const std::vector<std::string>& lines,
                 " (G92 " + std::string(1, extruder) + "0 to zero it); rewrite the line");
     if (has_word("M66") && code.find('L') != std::string::npos) synced = true;
     if (has_word("M68") && !synced)
-      line.fail("an M68 that switches the kinematics must follow \"M66 E0 L0\" (it waits for motion to stop, as "
-                "LinuxCNC's own configurations do); add that line before it");
+      line.fail("an M68, which may switch the kinematics, must follow \"M66 E0 L0\" (it waits for motion to stop, "
+                "as LinuxCNC's own configurations do); add that line before it");
   }
 }
 

@@ -196,7 +196,7 @@ const Broken kBroken[] = {
        j["gcode"]["extruder_axis"] = "A";
        j["gcode"]["start"] = {"G21", "M68 E3 Q1"};
      },
-     {"/gcode/start/1: an M68 that switches the kinematics must follow \"M66 E0 L0\""}},
+     {"/gcode/start/1: an M68, which may switch the kinematics, must follow \"M66 E0 L0\""}},
     {"LinuxcncLineTooLong",
      [](json& j, const fs::path&) {
        j["gcode"]["controller"] = "linuxcnc";
