@@ -116,6 +116,13 @@ TEST(ProfileValidation, SeveralSemanticProblemsAreAllListed) {
   EXPECT_NE(message.find("4 problems"), std::string::npos) << message;
 }
 
+//! The reference machine behind a LinuxCNC controller with the extruder on `axis`.
+static void linuxcnc(json& j, const char* axis, const std::vector<std::string>& start) {
+  j["gcode"]["controller"] = "linuxcnc";
+  j["gcode"]["extruder_axis"] = axis;
+  j["gcode"]["start"] = start;
+}
+
 struct Broken {
   std::string label;
   std::function<void(json&, const fs::path&)> change;
@@ -175,41 +182,19 @@ const Broken kBroken[] = {
        j["gcode"]["start"] = {"G21"};
      },
      {"/gcode: a LinuxCNC controller drives the extruder as an axis of its own"}},
-    {"LinuxcncEWordInStart",
-     [](json& j, const fs::path&) {
-       j["gcode"]["controller"] = "linuxcnc";
-       j["gcode"]["extruder_axis"] = "A";
-       j["gcode"]["start"] = {"G21", "G92 E0"};
-     },
+    {"LinuxcncEWordInStart", [](json& j, const fs::path&) { linuxcnc(j, "A", {"G21", "G92 E0"}); },
      {"/gcode/start/1: LinuxCNC has no E word: the extruder is axis A (G92 A0 to zero it)"}},
     {"LinuxcncM83InEnd",
      [](json& j, const fs::path&) {
-       j["gcode"]["controller"] = "linuxcnc";
-       j["gcode"]["extruder_axis"] = "A";
-       j["gcode"]["start"] = {"G21"};
+       linuxcnc(j, "A", {"G21"});
        j["gcode"]["end"] = {"M83 ; relative", "M2"};
      },
      {"/gcode/end/0: LinuxCNC has no M82/M83"}},
-    {"LinuxcncKinematicsSwitchUnsynchronised",
-     [](json& j, const fs::path&) {
-       j["gcode"]["controller"] = "linuxcnc";
-       j["gcode"]["extruder_axis"] = "A";
-       j["gcode"]["start"] = {"G21", "M68 E3 Q1"};
-     },
+    {"LinuxcncKinematicsSwitchUnsynchronised", [](json& j, const fs::path&) { linuxcnc(j, "A", {"G21", "M68 E3 Q1"}); },
      {"/gcode/start/1: an M68, which may switch the kinematics, must follow \"M66 E0 L0\""}},
-    {"LinuxcncLineTooLong",
-     [](json& j, const fs::path&) {
-       j["gcode"]["controller"] = "linuxcnc";
-       j["gcode"]["extruder_axis"] = "A";
-       j["gcode"]["start"] = {"G21 ; " + std::string(260, 'x')};
-     },
+    {"LinuxcncLineTooLong", [](json& j, const fs::path&) { linuxcnc(j, "A", {"G21 ; " + std::string(260, 'x')}); },
      {"/gcode/start/0: longer than the 252 characters LinuxCNC reads in a line"}},
-    {"ExtruderAxisIsARotary",
-     [](json& j, const fs::path&) {
-       j["gcode"]["controller"] = "linuxcnc";
-       j["gcode"]["extruder_axis"] = "C";
-       j["gcode"]["start"] = {"G21"};
-     },
+    {"ExtruderAxisIsARotary", [](json& j, const fs::path&) { linuxcnc(j, "C", {"G21"}); },
      {"/gcode/extruder_axis: axis C is a rotary axis of this machine"}},
     {"UnknownController", [](json& j, const fs::path&) { j["gcode"]["controller"] = "mach3"; },
      {"/gcode/controller: "}},
