@@ -54,6 +54,18 @@ set_tests_properties(cli.unknown_machine PROPERTIES PASS_REGULAR_EXPRESSION "err
 add_test(NAME cli.missing_output COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --no-collision)
 set_tests_properties(cli.missing_output PROPERTIES PASS_REGULAR_EXPRESSION "--output is required")
 
+# The progress line: on a terminal (script(1) gives the run one), not with --quiet, never in a pipe.
+set(MAAM_PROGRESS_RUN "$<TARGET_FILE:maam-plan> --input ${MAAM_SAMPLE_DIR}/waypoint --no-collision --output ${PROJECT_BINARY_DIR}/progress.gcode")
+add_test(NAME cli.progress_on_a_terminal COMMAND script -qec "${MAAM_PROGRESS_RUN}" /dev/null)
+set_tests_properties(cli.progress_on_a_terminal PROPERTIES PASS_REGULAR_EXPRESSION "maam-plan: planning +[0-9]+%")
+add_test(NAME cli.progress_quiet_on_a_terminal COMMAND script -qec "${MAAM_PROGRESS_RUN} --quiet" /dev/null)
+set_tests_properties(cli.progress_quiet_on_a_terminal PROPERTIES
+  PASS_REGULAR_EXPRESSION "16240 waypoints read" FAIL_REGULAR_EXPRESSION "maam-plan: planning")
+add_test(NAME cli.no_progress_in_a_pipe COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --no-collision
+  --output ${PROJECT_BINARY_DIR}/progress_pipe.gcode)
+set_tests_properties(cli.no_progress_in_a_pipe PROPERTIES
+  PASS_REGULAR_EXPRESSION "16240 waypoints read" FAIL_REGULAR_EXPRESSION "maam-plan: planning")
+
 # maam-profile: every shipped profile validates; a broken one fails naming the field; show and render.
 file(GLOB MAAM_SHIPPED_PROFILES ${PROJECT_SOURCE_DIR}/machine_profiles/*.json)
 add_test(NAME cli.profile_validate_shipped COMMAND maam-profile validate ${MAAM_SHIPPED_PROFILES})

@@ -1,8 +1,12 @@
 // maam-plan: curved-layer waypoints in, 5-axis G-code and a plan report out.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <string>
 
 #include "maam/error.hpp"
 #include "maam/pipeline.hpp"
@@ -17,6 +21,38 @@ void write_file(const std::filesystem::path& path, const std::string& text, cons
   out.write(text.data(), std::streamsize(text.size()));
   if (!out) throw maam::InputError(path.string(), std::string("writing the ") + what + " file failed (disk full?)");
 }
+
+//! One updating stderr line with the stage and the share done, on a terminal only; cleared at the end.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool on) : on_(on) {}
+  ~ProgressLine() { clear(); }
+
+  void operator()(const char* stage, double share) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    // A redraw costs a write: at most ten a second, and every change of stage.
+    if (stage == stage_ && now - last_ < std::chrono::milliseconds(100)) return;
+    stage_ = stage;
+    last_ = now;
+    std::fprintf(stderr, "\rmaam-plan: %s %3.0f%%\033[K", stage, 100.0 * share);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+
+  void clear() {
+    if (!shown_) return;
+    std::fprintf(stderr, "\r\033[K");
+    std::fflush(stderr);
+    shown_ = false;
+  }
+
+ private:
+  bool on_;
+  bool shown_ = false;
+  std::string stage_;
+  std::chrono::steady_clock::time_point last_{};
+};
 
 }  // namespace
 
@@ -52,6 +88,8 @@ int main(int argc, char** argv) {
   auto* angle_opt = app.add_option("--singular-angle", singular_angle, "singular cone half-angle [deg] (default: profile)");
   auto* speed_opt = app.add_option("--target-speed", target_speed, "planned tip speed [mm/s] (default: profile)");
   app.add_option("--threads", options.threads, "worker threads, 0 = all cores (output does not depend on it)");
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no progress line on a terminal");
 
   try {
     app.parse(argc, argv);
@@ -69,7 +107,10 @@ int main(int argc, char** argv) {
   try {
     if (!report.empty() && report == output)
       throw maam::InputError("--report", "names the same file as --output; give the report its own file");
+    ProgressLine progress(!quiet && isatty(fileno(stderr)));
+    options.progress = [&progress](const char* stage, double share) { progress(stage, share); };
     const maam::PipelineResult result = maam::run_pipeline(options);
+    progress.clear();
     for (const std::string& w : result.warnings) std::fprintf(stderr, "maam-plan: warning: %s\n", w.c_str());
     write_file(output, result.gcode, "G-code");
     if (!report.empty()) write_file(report, result.report_json, "report");

@@ -72,12 +72,20 @@ struct StrategyOutput {
   double plan_s = 0, write_s = 0, verify_s = 0;
 };
 
+using Progress = std::function<void(const char* stage, double share)>;
+
+void report_progress(const Progress& progress, const char* stage, double share) {
+  if (progress) progress(stage, share);
+}
+
 StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile,
-                                 const PlannerSettings& settings, const std::vector<std::string>& header) {
+                                 const PlannerSettings& settings, const std::vector<std::string>& header,
+                                 const Progress& progress = {}) {
   StrategyOutput out;
   auto t = Clock::now();
   out.plan = plan(job, profile, settings);
   out.plan_s = seconds_since(t);
+  report_progress(progress, "writing", 0.0);
   t = Clock::now();
   std::size_t points = 0;
   for (const TrajectoryPath& path : out.plan.trajectory.paths) points += path.points.size() + 8;
@@ -87,6 +95,7 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   out.written = write_gcode(text, out.plan.trajectory, profile, header);
   text.flush();
   out.write_s = seconds_since(t);
+  report_progress(progress, "checking", 0.0);
   t = Clock::now();
   ViewSource source(out.gcode);
   std::istream in(&source);
@@ -220,7 +229,12 @@ StrategyOutputs plan_strategies(const PipelineOptions& options, const PrintJob& 
   if (options.compare_baseline)
     other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header); });
   StrategyOutputs out;
-  out.main = plan_write_verify(job, profile, main_settings, header);
+  PlannerSettings reporting = main_settings;
+  const double total = double(std::max<std::size_t>(1, job.waypoint_count()));
+  if (options.progress)
+    reporting.progress = [&](std::size_t done) { options.progress("planning", double(done) / total); };
+  report_progress(options.progress, "planning", 0.0);
+  out.main = plan_write_verify(job, profile, reporting, header, options.progress);
   // The pose check re-reads the written G-code once more; it runs while the comparison finishes.
   auto pose_check = std::async(policy, [&] {
     nlohmann::ordered_json part;
@@ -401,6 +415,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   if (is_toolpath_gcode_file(options.input)) return run_toolpath_gcode_pipeline(options);
   StageTimes times;
 
+  report_progress(options.progress, "reading", 0.0);
   auto t = Clock::now();
   LoadedMachine machine;
   machine.file = resolve_machine_profile(options.machine);
@@ -414,6 +429,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   PrintJob job = read_job(options, profile, warnings);
   times.read_s = seconds_since(t);
 
+  report_progress(options.progress, "thickness", 0.0);
   t = Clock::now();
   const ThicknessStats thickness = derive_thickness(job, options, profile);
   times.thickness_s = seconds_since(t);
@@ -427,6 +443,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
 
   // The collision stage serves the planned strategy; the comparison strategy stays as the paper
   // describes it, without collision checking.
+  report_progress(options.progress, "collision set-up", 0.0);
   t = Clock::now();
   const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   std::optional<CollisionStage> collision;

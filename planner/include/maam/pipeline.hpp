@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,10 @@ struct PipelineOptions {
   std::optional<double> target_speed_mm_s;   //!< overrides the profile
   unsigned threads = 0;                   //!< 0: all cores; output does not depend on it
   std::string command_line;               //!< echoed in the G-code header
+  //! Called on the calling thread as the run goes: the stage ("reading", "thickness", "collision
+  //! set-up", "planning", "writing", "checking") and the share of it done, 0 to 1. For progress
+  //! displays only: nothing else depends on it.
+  std::function<void(const char* stage, double share)> progress;
 };
 
 struct PipelineResult {

@@ -113,12 +113,15 @@ class Planner {
     result_.summary.collision.enabled = settings_.validity != nullptr;
     result_.trajectory.layer_names.reserve(job_.layers.size());
     for (const Layer& layer : job_.layers) result_.trajectory.layer_names.push_back(layer.name);
+    std::size_t done = 0;
     for (std::size_t l = 0; l < job_.layers.size(); ++l) {
       const Layer& layer = job_.layers[l];
       const int tool = layer.support ? model_.profile().support_tool : 0;
       for (std::size_t t = 0; t < layer.toolpaths.size(); ++t) {
         ++result_.summary.toolpaths;
         plan_toolpath(l, t, layer.toolpaths[t], tool);
+        done += layer.toolpaths[t].waypoints.size();
+        if (settings_.progress) settings_.progress(done);
       }
     }
     return std::move(result_);

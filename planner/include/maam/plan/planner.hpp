@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -53,6 +54,10 @@ struct PlannerSettings {
     //! either way it is reported.
     bool skip_unavoidable = false;
   } variants;
+
+  //! Called on the planning thread after each toolpath with the waypoints planned so far (printed or
+  //! not); empty: nothing is called. For progress displays only: the plan does not depend on it.
+  std::function<void(std::size_t waypoints_done)> progress;
 
   //! Profile values for the angle and speed.
   static PlannerSettings from_profile(const MachineProfile& profile);
