@@ -211,10 +211,14 @@ std::string ToolpathGcodeConverter::convert(std::string_view chunk) {
     if (!newline) eol = chunk.size();
     ToolpathLine l = reader_.read(chunk.substr(pos, eol - pos));
     pos = eol + 1;
-    if (l.kind == ToolpathLineKind::layer && !unit_.empty()) flush_unit(out);
+    if (l.kind == ToolpathLineKind::layer && !unit_.empty()) {
+      flush_unit(out);
+      if (progress_) progress_(pos);
+    }
     unit_.push_back({std::move(l), newline});
   }
   if (!unit_.empty()) flush_unit(out);
+  if (progress_) progress_(chunk.size());
   return out;
 }
 

@@ -25,7 +25,14 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
   // As for a waypoint folder: collision checking serves the planned strategy, not the baseline.
   std::optional<CollisionMeshes> meshes;
   if (options.collision && !options.baseline_output) meshes = load_collision_meshes(profile);
-  ToolpathGcodeRun run = convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes));
+  std::function<void(double)> share;
+  if (options.progress) {
+    options.progress("planning", 0.0);
+    share = [&](double s) { options.progress("planning", s); };
+  }
+  ToolpathGcodeRun run =
+      convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes), share);
+  if (options.progress) options.progress("checking", 0.0);
   PipelineResult result;
   result.gcode = std::move(run.gcode);
   result.report_json = std::move(run.report_json);
@@ -45,8 +52,11 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
 
 ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
                                              const PlannerSettings& settings, const std::string& source_name,
-                                             std::optional<CollisionMeshes> collision) {
+                                             std::optional<CollisionMeshes> collision,
+                                             const std::function<void(double share)>& progress) {
   ToolpathGcodeConverter converter(profile, settings, std::move(collision));
+  if (progress && !text.empty())
+    converter.set_progress([&](std::size_t done) { progress(double(done) / double(text.size())); });
   ToolpathGcodeRun run;
   run.gcode = converter.convert(text);
   run.report = converter.report();

@@ -59,9 +59,11 @@ struct ToolpathGcodeRun {
   std::string report_json;
   ConverterReport report;
 };
+//! `progress`, when given, gets the share of the text planned after each unit.
 ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
                                              const PlannerSettings& settings, const std::string& source_name,
-                                             std::optional<CollisionMeshes> collision = std::nullopt);
+                                             std::optional<CollisionMeshes> collision = std::nullopt,
+                                             const std::function<void(double share)>& progress = {});
 
 //! run_pipeline's branch for a G-code file input (maam-plan --input FILE.gcode).
 PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options);

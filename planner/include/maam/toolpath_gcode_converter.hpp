@@ -9,6 +9,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -70,6 +71,9 @@ class ToolpathGcodeConverter {
   void forget_pose();
 
   const ConverterReport& report() const { return report_; }
+  //! Called after each planning unit with the bytes of the current chunk converted so far; for
+  //! progress displays only.
+  void set_progress(std::function<void(std::size_t bytes_done)> progress) { progress_ = std::move(progress); }
   const MachineProfile& profile() const { return profile_; }
 
  private:
@@ -155,6 +159,7 @@ class ToolpathGcodeConverter {
   int tool_ = 0;
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;
+  std::function<void(std::size_t)> progress_;
 };
 
 }  // namespace maam
