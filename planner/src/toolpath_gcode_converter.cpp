@@ -1,7 +1,6 @@
 #include "maam/toolpath_gcode_converter.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -15,17 +14,6 @@
 
 namespace maam {
 namespace {
-
-//! M82, M83 or G92 with an E word: lines about the host's E that an extruder axis has no use for.
-bool sets_extrusion_mode(std::string_view text) {
-  std::string code(text.substr(0, text.find(';')));
-  for (char& c : code) c = char(std::toupper(static_cast<unsigned char>(c)));
-  const std::size_t start = code.find_first_not_of(" \t");
-  if (start == std::string::npos) return false;
-  code = code.substr(start);
-  if (code.starts_with("M82") || code.starts_with("M83")) return code.size() == 3 || !std::isdigit(static_cast<unsigned char>(code[3]));
-  return code.starts_with("G92") && code.find('E') != std::string::npos;
-}
 
 double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
   return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
@@ -420,7 +408,8 @@ void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
     case ToolpathLineKind::other:
     case ToolpathLineKind::layer:
       if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
-      if (profile_.extruder_is_axis() && sets_extrusion_mode(l.text)) {
+      // An extruder axis is written from our own count: the host's E mode and count have no use.
+      if (profile_.extruder_is_axis() && l.sets_host_e) {
         if (!extrusion_mode_note_done_) {
           extrusion_mode_note_done_ = true;
           note(out, l.line, fmt::format("M82/M83/G92 E left out: the controller's extruder is axis {}, written absolute",

@@ -84,6 +84,7 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
   Words w;
   const std::string problem = parse_words(code, w);
   if (!problem.empty()) {
+    out.sets_host_e = letter == 'M';  // M82/M83, the only M lines read here
     if (!motion && letter != 'G') return finish(out);  // T and M lines may carry free words; leave them be
     return finish(malformed(out, problem));
   }
@@ -119,6 +120,7 @@ void ToolpathGcodeReader::read_modal(char letter, int number, const GcodeWords& 
     tool_ = int(w.get('T'));
   } else if (letter == 'M') {
     relative_e_ = number == 83;
+    out.sets_host_e = true;
   } else if (number == 90 || number == 91) {
     relative_xyz_ = number == 91;
   } else if (number == 2 || number == 3) {
@@ -127,6 +129,7 @@ void ToolpathGcodeReader::read_modal(char letter, int number, const GcodeWords& 
     malformed(out, "G92 on X/Y/Z would shift the part frame; only G92 E is supported");
   } else if (w.has('E')) {
     e_position_ = w.get('E');
+    out.sets_host_e = true;
   }
 }
 

@@ -33,6 +33,7 @@ struct ToolpathLine {
   Vec3 from_orientation = Vec3::UnitZ();  //!< nozzle axis before the move
   Vec3 orientation = Vec3::UnitZ();       //!< unit nozzle axis after the move (modal)
   bool has_orientation_word = false;      //!< I, J or K written on this line
+  bool sets_host_e = false;               //!< M82, M83 or G92 E: about the host's extrusion mode or count
   bool moves = false;                     //!< the tip position changes
   bool has_e = false;
   double e_amount_mm = 0.0;               //!< material of this move (relative, whatever M82/M83)
