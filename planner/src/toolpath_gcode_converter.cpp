@@ -177,10 +177,7 @@ void ToolpathGcodeConverter::extrude_only(std::string& out, std::string_view e_t
 
 std::string ToolpathGcodeConverter::e_out(std::string_view e_text, double amount_mm) {
   if (!profile_.extruder_is_axis()) return std::string(e_text);
-  e_axis_units_ += GcodeMoveWriter::units(amount_mm, kEDecimals, "extrusion");
-  std::string s;
-  words_.append_number(s, e_axis_units_, kEDecimals);
-  return s;
+  return words_.extrusion(GcodeMoveWriter::units(amount_mm, kEDecimals, "extrusion"), kEDecimals);
 }
 
 std::string ToolpathGcodeConverter::e_word(double e_mm) const {

@@ -155,7 +155,6 @@ class ToolpathGcodeConverter {
   bool vertical_note_done_ = false;
   bool relative_note_done_ = false;
   bool extrusion_mode_note_done_ = false;
-  std::int64_t e_axis_units_ = 0;         //!< an extruder axis's position, in units of the last digit
   int tool_ = 0;
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;

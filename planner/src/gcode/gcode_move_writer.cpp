@@ -122,6 +122,13 @@ void GcodeMoveWriter::move(std::string& out, std::string_view g, const WrittenPo
   pose_known_ = true;
 }
 
+std::string GcodeMoveWriter::extrusion(std::int64_t units, int decimals) {
+  extruder_units_ += units;
+  std::string s;
+  append_number(s, profile_.extruder_is_axis() ? extruder_units_ : units, decimals);
+  return s;
+}
+
 void GcodeMoveWriter::extrude(std::string& out, std::string_view e, double feed) {
   out += "G1 ";
   out += profile_.extruder_letter;

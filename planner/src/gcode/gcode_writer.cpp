@@ -107,14 +107,7 @@ class Writer {
 
   const WrittenPose& cur() const { return words_.current(); }
 
-  //! The extrusion word's value for `e_units` more filament: the amount (M83), or the extruder
-  //! axis's new absolute position, kept in units so no rounding accumulates.
-  std::string e_text(std::int64_t e_units) {
-    e_position_units_ += e_units;
-    std::string e;
-    words_.append_number(e, profile_.extruder_is_axis() ? e_position_units_ : e_units, profile_.precision_extrusion);
-    return e;
-  }
+  std::string e_text(std::int64_t e_units) { return words_.extrusion(e_units, profile_.precision_extrusion); }
 
   //! `; text`, cut into lines the controller can read.
   void comment(const std::string& text) {
@@ -267,7 +260,6 @@ class Writer {
   int tool_ = 0;
   std::size_t layer_ = 0;
   bool retracted_ = false;
-  std::int64_t e_position_units_ = 0;    //!< the extruder's position in units of the last digit
   double e_carry_mm_ = 0.0;
 };
 

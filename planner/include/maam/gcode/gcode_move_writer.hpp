@@ -58,6 +58,11 @@ class GcodeMoveWriter {
   //! unknown (the next move writes every word); `assumed` is where the next move's time starts.
   void lift_only(std::string& out, int linear_axis, double value_mm, const WrittenPose& assumed);
 
+  //! The extrusion word's value for `units` more material (10^-decimals each): the amount itself,
+  //! or for an extruder axis (LinuxCNC) the axis's new absolute position, counted in units so no
+  //! rounding accumulates.
+  std::string extrusion(std::int64_t units, int decimals);
+
   //! Appends k / 10^decimals (full: fixed digits; compact: no trailing zeros). Zero has no sign.
   void append_number(std::string& out, std::int64_t k, int decimals) const;
   //! `value` as a count of 10^-decimals; InputError when it is not finite or too large to be exact.
@@ -79,6 +84,7 @@ class GcodeMoveWriter {
   WrittenPose cur_;
   bool pose_known_ = true;
   std::optional<std::int64_t> last_f_;
+  std::int64_t extruder_units_ = 0;       //!< an extruder axis's position, in units written so far
 };
 
 }  // namespace maam
