@@ -558,6 +558,7 @@ constexpr std::size_t kLinuxcncLineLimit = 252;
 //! to stop.
 void check_linuxcnc_lines(const Field& f, const std::vector<std::string>& lines, char extruder) {
   bool synced = false;
+  const std::vector<Field> fields = lines.empty() ? std::vector<Field>{} : f.elements(0, SIZE_MAX, "lines");
   for (std::size_t i = 0; i < lines.size(); ++i) {
     std::string code = lines[i].substr(0, lines[i].find(';'));
     for (char& c : code) c = char(std::toupper(static_cast<unsigned char>(c)));
@@ -568,7 +569,7 @@ void check_linuxcnc_lines(const Field& f, const std::vector<std::string>& lines,
       }
       return false;
     };
-    const Field line = f.elements(0, SIZE_MAX, "lines")[i];
+    const Field& line = fields[i];
     if (lines[i].size() > kLinuxcncLineLimit) line.fail("longer than the 252 characters LinuxCNC reads in a line; split it");
     if (has_word("M82") || has_word("M83"))
       line.fail("LinuxCNC has no M82/M83: the extruder is axis " + std::string(1, extruder) + "; remove the line");
