@@ -229,12 +229,8 @@ StrategyOutputs plan_strategies(const PipelineOptions& options, const PrintJob& 
   if (options.compare_baseline)
     other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header); });
   StrategyOutputs out;
-  PlannerSettings reporting = main_settings;
-  const double total = double(std::max<std::size_t>(1, job.waypoint_count()));
-  if (options.progress)
-    reporting.progress = [&](std::size_t done) { options.progress("planning", double(done) / total); };
   report_progress(options.progress, "planning", 0.0);
-  out.main = plan_write_verify(job, profile, reporting, header, options.progress);
+  out.main = plan_write_verify(job, profile, main_settings, header, options.progress);
   // The pose check re-reads the written G-code once more; it runs while the comparison finishes.
   auto pose_check = std::async(policy, [&] {
     nlohmann::ordered_json part;
@@ -438,6 +434,10 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   PlannerSettings main_settings = settings;
   main_settings.strategy = options.baseline_output ? Strategy::baseline : Strategy::singularity_aware;
   main_settings.variants.skip_unavoidable = options.skip_unavoidable_collisions;
+  if (options.progress) {
+    const double total = double(std::max<std::size_t>(1, job.waypoint_count()));
+    main_settings.progress = [&options, total](std::size_t done) { options.progress("planning", double(done) / total); };
+  }
   PlannerSettings other_settings = settings;
   other_settings.strategy = options.baseline_output ? Strategy::singularity_aware : Strategy::baseline;
 
