@@ -20,6 +20,7 @@
 #include "maam/io/memory_streams.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
+#include "parallel_checkers.hpp"
 #include "report/collision_report.hpp"
 #include "report/pose_check_report.hpp"
 
@@ -188,14 +189,7 @@ std::vector<std::string> gcode_header(const PipelineOptions& options, const Load
 struct CollisionStage {
   std::unique_ptr<CollisionModel> model;
   std::unique_ptr<FastCollisionChecker> checker;
-  std::vector<FastCollisionChecker> siblings;
-
-  //! Hands the checkers to `settings`; the stage must outlive the plan.
-  void attach(PlannerSettings& settings) const {
-    settings.validity = checker.get();
-    settings.motion = checker.get();
-    for (const FastCollisionChecker& s : siblings) settings.parallel_checkers.push_back({&s, &s});
-  }
+  std::vector<FastCollisionChecker> siblings;  //!< filled by attach_checkers
 
   CollisionStats stats() const {
     CollisionStats total = checker->stats();
@@ -204,12 +198,11 @@ struct CollisionStage {
   }
 };
 
-CollisionStage set_up_collision(const MachineProfile& profile, const PrintJob& job, unsigned threads) {
+CollisionStage set_up_collision(const MachineProfile& profile, const PrintJob& job) {
   CollisionStage stage;
   const CollisionMeshes meshes = load_collision_meshes(profile);
   stage.model = std::make_unique<CollisionModel>(profile, meshes, job);
   stage.checker = std::make_unique<FastCollisionChecker>(*stage.model);
-  for (unsigned k = 1; k < threads; ++k) stage.siblings.push_back(stage.checker->sibling());
   return stage;
 }
 
@@ -448,8 +441,8 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   std::optional<CollisionStage> collision;
   if (options.collision && !options.baseline_output) {
-    collision = set_up_collision(profile, job, threads);
-    collision->attach(main_settings);
+    collision = set_up_collision(profile, job);
+    attach_checkers(*collision->checker, threads, collision->siblings, main_settings);
   }
   times.collision_setup_s = seconds_since(t);
 

@@ -11,6 +11,7 @@
 #include "maam/error.hpp"
 #include "maam/machine/feed.hpp"
 #include "maam/version.hpp"
+#include "parallel_checkers.hpp"
 
 namespace maam {
 namespace {
@@ -296,11 +297,7 @@ void ToolpathGcodeConverter::attach_collision(const PrintJob& job, PlannerSettin
   }
   collision_model_->append_layer(printed);
   collision_checker_->add_layers();
-  settings.validity = &*collision_checker_;
-  settings.motion = &*collision_checker_;
-  for (unsigned k = 1; k < std::max(1u, std::thread::hardware_concurrency()); ++k)
-    siblings.push_back(collision_checker_->sibling());
-  for (const FastCollisionChecker& s : siblings) settings.parallel_checkers.push_back({&s, &s});
+  attach_checkers(*collision_checker_, std::max(1u, std::thread::hardware_concurrency()), siblings, settings);
 }
 
 ToolpathGcodeConverter::UnitPlan ToolpathGcodeConverter::plan_unit(const UnitWaypoints& waypoints) {
