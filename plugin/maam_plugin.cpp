@@ -10,6 +10,7 @@
 
 #include "maam/version.hpp"
 #include "services.hpp"
+#include "slice_session.hpp"
 
 namespace {
 
@@ -29,15 +30,21 @@ int main(int argc, char** argv) {
   std::string address = "127.0.0.1";
   int port = 0;
   int idle_s = 900;
+  double call_budget_s = maam::plugin::kDefaultCallBudgetS;
   std::filesystem::path profiles;
   app.add_option("--address", address, "address to listen on")->capture_default_str();
   app.add_option("--port", port, "port to listen on")->required()->check(CLI::Range(1, 65535));
   app.add_option("--idle-timeout", idle_s, "seconds after which an idle slice's state is dropped")->capture_default_str();
   app.add_option("--profiles", profiles, "folder of machine profiles (default: machine_profiles beside the binary)");
+  app.add_option("--call-budget", call_budget_s,
+                 "seconds of planning a postprocess call may take; past them its chunk goes back unchanged with a "
+                 "comment (the engine aborts the slice after 5 minutes)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   if (profiles.empty()) profiles = default_profiles_dir();
 
-  maam::plugin::PluginServices services(profiles, std::chrono::seconds(idle_s));
+  maam::plugin::PluginServices services(profiles, std::chrono::seconds(idle_s), call_budget_s);
 
   grpc::ServerBuilder builder;
   int bound = 0;

@@ -49,6 +49,8 @@ PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& v
     if (auto b = as_bool(*v)) s.collision = *b;
     else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: collision checking stays on");
   }
+  s.host = read_host_settings(values);
+  s.problems.insert(s.problems.end(), s.host.problems.begin(), s.host.problems.end());
   return s;
 }
 

@@ -14,7 +14,8 @@ class SliceStore;
 
 class PluginServices {
  public:
-  PluginServices(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout);
+  //! `call_budget_s`: planning time a postprocess call may take before its chunk is answered unchanged.
+  PluginServices(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout, double call_budget_s);
   ~PluginServices();
   //! Registers every service; the builder must not outlive this object's server.
   void register_on(grpc::ServerBuilder& builder);

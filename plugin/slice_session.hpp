@@ -18,6 +18,9 @@
 
 namespace maam::plugin {
 
+//! The engine gives up on a call after 5 minutes and aborts the slice; the plugin answers before.
+constexpr double kDefaultCallBudgetS = 240.0;
+
 //! The most the engine receives in one answer (gRPC's default), less the message's own framing.
 constexpr std::size_t kEngineReceiveLimit = std::size_t(4) << 20;
 constexpr std::size_t kAnswerLimit = kEngineReceiveLimit - 16;
@@ -30,7 +33,9 @@ struct Answer {
 
 class SliceSession {
  public:
-  explicit SliceSession(std::filesystem::path profiles_dir) : profiles_dir_(std::move(profiles_dir)) {}
+  //! `call_budget_s`: planning time per call; past it the chunk is answered unchanged.
+  explicit SliceSession(std::filesystem::path profiles_dir, double call_budget_s = kDefaultCallBudgetS)
+      : profiles_dir_(std::move(profiles_dir)), call_budget_s_(call_budget_s) {}
 
   void set_settings(PluginSettings settings);
   //! One postprocess call. Never throws; recoverable problems become comments.
@@ -41,8 +46,12 @@ class SliceSession {
 
  private:
   bool ensure_converter(std::string& notes);
+  //! The engine's header, sent on its own (the released engine sends it after its last layer,
+  //! before the end code; the main branch first): the time planned so far after its time line.
+  void annotate_header(std::string& out) const;
 
   std::filesystem::path profiles_dir_;
+  double call_budget_s_;
   PluginSettings settings_;
   std::optional<ToolpathGcodeConverter> converter_;
   std::string failure_;                   //!< why planning is off for this slice
@@ -52,8 +61,9 @@ class SliceSession {
 
 class SliceStore {
  public:
-  SliceStore(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout)
-      : profiles_dir_(std::move(profiles_dir)), idle_timeout_(idle_timeout) {}
+  SliceStore(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout,
+             double call_budget_s = kDefaultCallBudgetS)
+      : profiles_dir_(std::move(profiles_dir)), idle_timeout_(idle_timeout), call_budget_s_(call_budget_s) {}
 
   //! The slice's session, created on first use; idle ones are dropped on the way.
   std::shared_ptr<SliceSession> get(const std::string& uuid);
@@ -63,6 +73,7 @@ class SliceStore {
   std::mutex mutex_;
   std::filesystem::path profiles_dir_;
   std::chrono::seconds idle_timeout_;
+  double call_budget_s_;
   std::map<std::string, std::shared_ptr<SliceSession>> sessions_;
 };
 

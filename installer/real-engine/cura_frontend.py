@@ -531,6 +531,11 @@ def engine_55_compat(stacks):
     }
 
 
+# The settings of the engine's that shape maam's plan (planner/include/maam/machine/host_settings.hpp).
+HOST_SETTING_KEYS = ("machine_width", "machine_depth", "machine_center_is_zero", "material_diameter", "line_width",
+                     "layer_height")
+
+
 def build_slice(Arcus, sock, stacks, plugin, plugin_port, mesh_bytes, mesh_name):
     msg = sock.createMessage("cura.proto.Slice")
     global_tokens = replacement_tokens(stacks, "-1", stacks.global_keys())
@@ -701,6 +706,7 @@ def handle(m, result):
         result["layers"].append(m.data.decode("utf-8", "replace"))
     elif name == "cura.proto.GCodePrefix":
         result["prefix"].append(m.data.decode("utf-8", "replace"))
+        result["prefix_after_chunks"] = len(result["layers"])
     elif name == "cura.proto.LayerOptimized":
         result["layer_optimized"] += 1
     elif name == "cura.proto.Progress":
@@ -777,6 +783,8 @@ def main(argv):
     ap.add_argument("--package", required=True, help="the Cura package folder (plugin.json, *.def.json)")
     ap.add_argument("--plugin", help="the maam-plugin binary (needed unless --maam absent)")
     ap.add_argument("--profiles", help="machine profile folder for the plugin")
+    ap.add_argument("--plugin-arg", action="append", default=[], metavar="ARG",
+                    help="one more argument for the plugin's command line (repeatable)")
     ap.add_argument("--stl", required=True)
     ap.add_argument("--output", required=True)
     ap.add_argument("--maam", choices=("on", "off", "absent"), default="on")
@@ -818,7 +826,7 @@ def main(argv):
         if plugin is not None:
             plugin_port = free_port()
             cmd = [args.plugin] + (["--profiles", args.profiles] if args.profiles else [])
-            cmd += ["--address", "127.0.0.1", "--port", str(plugin_port)]
+            cmd += args.plugin_arg + ["--address", "127.0.0.1", "--port", str(plugin_port)]
             plugin_log = open(plugin_log_path, "w")
             plugin_proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=plugin_log, stderr=subprocess.STDOUT)
             summary["plugin_log"] = plugin_log_path
@@ -829,7 +837,12 @@ def main(argv):
                 raise
         try:
             def build_message(sock):
-                return build_slice(Arcus, sock, stacks, plugin, plugin_port, mesh_bytes, mesh_name)[0]
+                msg, global_values = build_slice(Arcus, sock, stacks, plugin, plugin_port, mesh_bytes, mesh_name)
+                # The engine's own settings the plugin reads (global wins, as in its broadcast), so
+                # that maam-plan and maam-host can be given the same.
+                summary["host_settings"] = {k: setting_text(global_values[k]) for k in HOST_SETTING_KEYS
+                                            if k in global_values}
+                return msg
 
             # python3-arcus has been seen (once in about a hundred slices) to lose one G-code
             # chunk in mid-stream. A slice whose layers do not all come back is run again, and
@@ -862,6 +875,10 @@ def main(argv):
         "engine_status": result["engine_status"], "finished": result["finished"],
         "engine_seconds": round(result["seconds"], 3), "gcode_chunks": len(result["layers"]),
         "prefix_messages": len(result["prefix"]), "layer_messages": result["layer_optimized"],
+        # Where the engine sent its header (it flushes the G-code after each layer): the chunks
+        # before it, and the first line of each chunk after it.
+        "prefix_after_chunks": result.get("prefix_after_chunks"),
+        "chunks_after_prefix": [c.split("\n", 1)[0] for c in result["layers"][result.get("prefix_after_chunks", 0):]],
         "socket_errors": result["socket_errors"], "messages_announced_taken_empty": result["taken"],
         "estimates": result["estimates"],
     })

@@ -87,6 +87,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   auto* angle_opt = app.add_option("--singular-angle", singular_angle, "singular cone half-angle [deg] (default: profile)");
   auto* speed_opt = app.add_option("--target-speed", target_speed, "planned tip speed [mm/s] (default: profile)");
+  app.add_option("--host-settings", options.host_settings,
+                 "G-code input: JSON object of the host slicer's settings under Cura's names (machine_width, "
+                 "machine_depth, machine_center_is_zero, material_diameter, line_width, layer_height)")
+      ->check(CLI::ExistingFile);
   app.add_option("--threads", options.threads, "worker threads, 0 = all cores (output does not depend on it)");
   bool quiet = false;
   app.add_flag("--quiet", quiet, "no progress line on a terminal");

@@ -402,6 +402,8 @@ PlannerSettings planner_settings(const PipelineOptions& options, const MachinePr
 PipelineResult run_pipeline(const PipelineOptions& options) {
   const auto t_start = Clock::now();
   if (is_toolpath_gcode_file(options.input)) return run_toolpath_gcode_pipeline(options);
+  if (!options.host_settings.empty())
+    throw InputError("--host-settings", "applies to G-code input only: a waypoint folder is in the part frame already");
   StageTimes times;
 
   report_progress(options.progress, "reading", 0.0);

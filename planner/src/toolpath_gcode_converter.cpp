@@ -1,6 +1,7 @@
 #include "maam/toolpath_gcode_converter.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -20,12 +21,18 @@ double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
   return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
 }
 
+MachineProfile with_host_settings(MachineProfile profile, const HostSettings& host) {
+  apply_host_settings(host, profile);
+  return profile;
+}
+
 }  // namespace
 
 ToolpathGcodeConverter::ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings,
-                                               std::optional<CollisionMeshes> collision)
-    : profile_(std::move(profile)), settings_(settings), chain_(profile_.chain()), words_(profile_, true),
-      collision_(std::move(collision)) {
+                                               std::optional<CollisionMeshes> collision, const HostSettings& host)
+    : profile_(with_host_settings(std::move(profile), host)), settings_(settings), chain_(profile_.chain()),
+      words_(profile_, true), reader_(host_offset_mm(host, profile_)),
+      host_description_(describe_host_settings(host, profile_)), collision_(std::move(collision)) {
   report_.collision = collision_.has_value();
   // The machine may stand anywhere when the host's file starts: the first move states every axis.
   words_.forget_pose();
@@ -95,6 +102,7 @@ void ToolpathGcodeConverter::preamble(std::string& out, bool relative_e) {
   out += fmt::format("; maam {}: machine axes for profile {} (dialect {}), singular angle {:.3f} deg, collision checking {}\n",
                      version(), profile_.name, to_string(profile_.dialect), rad_to_deg(settings_.singular_angle_rad),
                      collision_ ? "on (head and platform against the material printed before)" : "off");
+  if (!host_description_.empty()) out += "; maam: " + host_description_ + "\n";
   out += "G90\n";
   // Marlin and the firmwares that follow it make E absolute again on G90: the host's mode is
   // restated (an extruder axis is absolute anyway).
@@ -116,6 +124,7 @@ void ToolpathGcodeConverter::write_move(std::string& out, const char* g, const W
   }
   words_.move(out, g, to, e_text, feed);
   out += '\n';
+  report_.planned_time_s += time_s;
 }
 
 void ToolpathGcodeConverter::straight_travel(std::string& out, const AxisConfig& target) {
@@ -174,6 +183,7 @@ void ToolpathGcodeConverter::extrude_only(std::string& out, std::string_view e_t
   const double t = std::abs(amount_mm) / speed_mm_s;
   words_.extrude(out, e_out(e_text, amount_mm), profile_.dialect == Dialect::inverse_time ? 60.0 / t : speed_mm_s * 60.0);
   out += '\n';
+  report_.planned_time_s += t;
 }
 
 std::string ToolpathGcodeConverter::e_out(std::string_view e_text, double amount_mm) {
@@ -187,35 +197,61 @@ std::string ToolpathGcodeConverter::e_word(double e_mm) const {
   return s;
 }
 
-std::string ToolpathGcodeConverter::convert(std::string_view chunk) {
+std::string ToolpathGcodeConverter::convert(std::string_view chunk, Deadline deadline) {
   std::string out;
   out.reserve(chunk.size() + chunk.size() / 2 + 256);
   std::size_t pos = 0;
-  while (pos < chunk.size()) {
-    std::size_t eol = chunk.find('\n', pos);
-    const bool newline = eol != std::string_view::npos;
-    if (!newline) eol = chunk.size();
-    ToolpathLine l = reader_.read(chunk.substr(pos, eol - pos));
-    pos = eol + 1;
-    if (l.kind == ToolpathLineKind::layer && !unit_.empty()) {
-      flush_unit(out);
-      if (progress_) progress_(pos);
+  try {
+    while (pos < chunk.size()) {
+      std::size_t eol = chunk.find('\n', pos);
+      const bool newline = eol != std::string_view::npos;
+      if (!newline) eol = chunk.size();
+      ToolpathLine l = reader_.read(chunk.substr(pos, eol - pos));
+      pos = eol + 1;
+      if (l.kind == ToolpathLineKind::layer && !unit_.empty()) {
+        flush_unit(out, deadline);
+        if (progress_) progress_(pos);
+      }
+      unit_.push_back({std::move(l), newline});
     }
-    unit_.push_back({std::move(l), newline});
+    if (!unit_.empty()) flush_unit(out, deadline);
+  } catch (const BudgetExceeded&) {
+    ++report_.budget_exceeded;
+    abandon(chunk, pos);
+    throw;
+  } catch (...) {
+    abandon(chunk, pos);
+    throw;
   }
-  if (!unit_.empty()) flush_unit(out);
   if (progress_) progress_(chunk.size());
   return out;
 }
 
-void ToolpathGcodeConverter::flush_unit(std::string& out) {
+void ToolpathGcodeConverter::abandon(std::string_view chunk, std::size_t pos) {
+  // The host sends the chunk as it came: its lines are read on, so the modal state (E count,
+  // position, layer) is what the machine will have run.
+  for (const UnitLine& u : unit_)
+    if (u.line.kind == ToolpathLineKind::layer) layer_ = u.line.layer;
+  unit_.clear();
+  while (pos < chunk.size()) {
+    std::size_t eol = chunk.find('\n', pos);
+    if (eol == std::string_view::npos) eol = chunk.size();
+    const ToolpathLine l = reader_.read(chunk.substr(pos, eol - pos));
+    if (l.kind == ToolpathLineKind::layer) layer_ = l.layer;
+    pos = eol + 1;
+  }
+  forget_pose();
+}
+
+void ToolpathGcodeConverter::flush_unit(std::string& out, Deadline deadline) {
+  check_deadline(deadline, "a layer");
   ++report_.units;
   report_.lines += unit_.size();
   UnitWaypoints waypoints = collect_waypoints();
   report_.toolpaths += waypoints.job.layers.size();
   report_.waypoints += waypoints.line.size();
   next_id_ += waypoints.line.size();
-  const UnitPlan unit_plan = plan_unit(waypoints);
+  const UnitPlan unit_plan = plan_unit(waypoints, deadline);
   write_unit(out, waypoints, unit_plan);
   unit_.clear();
 }
@@ -300,7 +336,7 @@ void ToolpathGcodeConverter::attach_collision(const PrintJob& job, PlannerSettin
   attach_checkers(*collision_checker_, std::max(1u, std::thread::hardware_concurrency()), siblings, settings);
 }
 
-ToolpathGcodeConverter::UnitPlan ToolpathGcodeConverter::plan_unit(const UnitWaypoints& waypoints) {
+ToolpathGcodeConverter::UnitPlan ToolpathGcodeConverter::plan_unit(const UnitWaypoints& waypoints, Deadline deadline) {
   UnitPlan unit_plan;
   unit_plan.configs.resize(waypoints.line.size());
   unit_plan.unreachable.resize(waypoints.line.size());
@@ -308,6 +344,7 @@ ToolpathGcodeConverter::UnitPlan ToolpathGcodeConverter::plan_unit(const UnitWay
   // The unit starts where the machine is (winding included), so a layer change does not unwind.
   PlannerSettings unit_settings = settings_;
   unit_settings.start_rotary_rad = words_.current().axes.rotary_rad;
+  unit_settings.deadline = deadline;
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   std::vector<FastCollisionChecker> siblings;  // one per further core: the plan does not depend on them
@@ -415,6 +452,7 @@ void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
       // A host command with its own F changes the firmware's modal feed (a comment does not: the
       // engine's header, full of them, may arrive late).
       if (l.text.substr(0, l.text.find(';')).find('F') != std::string_view::npos) words_.forget_feed();
+      host_comment(out, l.text);
       return;
     case ToolpathLineKind::malformed:
       note(out, l.line, fmt::format("not used ({}): {}", l.message, l.text));
@@ -430,6 +468,25 @@ void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
       return;
     case ToolpathLineKind::move:
       return;
+  }
+}
+
+void ToolpathGcodeConverter::host_comment(std::string& out, std::string_view text) {
+  if (text.starts_with(";TIME:")) {
+    double t = 0.0;
+    const std::string_view v = text.substr(6);
+    const auto r = std::from_chars(v.data(), v.data() + v.size(), t);
+    if (r.ec == std::errc() && t >= 0.0) report_.host_estimate_s = t;
+  } else if (text.starts_with(";LAYER_COUNT:")) {
+    long n = 0;
+    const std::string_view v = text.substr(13);
+    const auto r = std::from_chars(v.data(), v.data() + v.size(), n);
+    if (r.ec == std::errc() && n >= 0) report_.host_layer_count = n;
+  } else if (text.starts_with(";End of Gcode")) {
+    // Cura's last line: everything has been planned by now.
+    out += fmt::format("; maam: planned print time {:.0f} s", report_.planned_time_s);
+    if (report_.host_estimate_s) out += fmt::format(" (the host's estimate for its own motion: {:.0f} s)", *report_.host_estimate_s);
+    out += '\n';
   }
 }
 

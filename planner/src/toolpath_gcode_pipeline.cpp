@@ -30,8 +30,13 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
     options.progress("planning", 0.0);
     share = [&](double s) { options.progress("planning", s); };
   }
+  HostSettings host;
+  if (!options.host_settings.empty()) {
+    host = read_host_settings(load_host_settings_file(options.host_settings));
+    for (const std::string& p : host.problems) throw InputError(options.host_settings.string(), p);
+  }
   ToolpathGcodeRun run =
-      convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes), share);
+      convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes), share, host);
   if (options.progress) options.progress("checking", 0.0);
   PipelineResult result;
   result.gcode = std::move(run.gcode);
@@ -53,8 +58,9 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
 ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
                                              const PlannerSettings& settings, const std::string& source_name,
                                              std::optional<CollisionMeshes> collision,
-                                             const std::function<void(double share)>& progress) {
-  ToolpathGcodeConverter converter(profile, settings, std::move(collision));
+                                             const std::function<void(double share)>& progress,
+                                             const HostSettings& host) {
+  ToolpathGcodeConverter converter(profile, settings, std::move(collision), host);
   if (progress && !text.empty())
     converter.set_progress([&](std::size_t done) { progress(double(done) / double(text.size())); });
   ToolpathGcodeRun run;
@@ -66,19 +72,36 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
   json executed;
   try {
     std::istringstream in(run.gcode);
-    const ExecutionStats e = execute_gcode(in, profile);
+    ExecutionOptions keep;
+    keep.keep_segments = true;
+    const ExecutionStats e = execute_gcode(in, profile, keep);
     executed = {{"extruding_segments", e.extruding_segments},
                 {"below_band", e.below_band},
                 {"above_band", e.above_band},
                 {"out_of_band_share", e.out_of_band_share()},
                 {"print_time_s", e.print_time_s},
                 {"filament_mm", e.filament_mm}};
+    if (!e.segments.empty()) {
+      // Where the material went, in the part frame: shows the host's coordinates were placed.
+      Vec3 lo = e.segments.front().to_mm, hi = lo;
+      for (const ExecutedSegment& g : e.segments) {
+        lo = lo.cwiseMin(g.from_mm).cwiseMin(g.to_mm);
+        hi = hi.cwiseMax(g.from_mm).cwiseMax(g.to_mm);
+      }
+      executed["extruded_extent_mm"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
+      executed["lowest_above_platform_mm"] = lo.z() - profile.platform_top_part_z_mm();
+    }
   } catch (const InputError& e) {
     executed = {{"error", std::string("the output cannot be re-read: ") + e.what()}};
   }
   json report;
   report["program"] = {{"name", "maam-plan"}, {"version", version()}};
   report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", run.report.lines}};
+  if (!host.empty()) {
+    const Vec3 o = host_offset_mm(host, profile);
+    report["input"]["host"] = {{"settings", describe_host_settings(host, profile)},
+                               {"part_offset_mm", {o.x(), o.y(), o.z()}}};
+  }
   report["machine"] = {{"name", profile.name}, {"dialect", to_string(profile.dialect)}};
   report["settings"] = {{"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
                         {"target_speed_mm_s", settings.target_speed_mm_s}};
@@ -104,9 +127,32 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
   report["travels"] = run.report.travels;
   report["notes"] = notes;
   report["executed"] = executed;
+  report["planned_print_time_s"] = run.report.planned_time_s;
+  if (run.report.host_estimate_s) report["host_estimate_s"] = *run.report.host_estimate_s;
   report["timings_s"] = {{"collision_setup", run.report.collision_setup_s}, {"plan", run.report.plan_s}};
   run.report_json = report.dump(2);
   return run;
+}
+
+std::map<std::string, std::string> load_host_settings_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), "cannot open the host settings file; check the path");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file.string(), std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError(file.string(), "must be a JSON object of setting names and values");
+  std::map<std::string, std::string> values;
+  for (const auto& [key, v] : j.items()) {
+    // As the slicer writes them: "True"/"False", numbers as text.
+    if (v.is_string()) values[key] = v.get<std::string>();
+    else if (v.is_boolean()) values[key] = v.get<bool>() ? "True" : "False";
+    else if (v.is_number()) values[key] = v.dump();
+    else throw InputError(file.string() + ": " + key, "must be text, a number or true/false");
+  }
+  return values;
 }
 
 }  // namespace maam

@@ -98,15 +98,16 @@ std::vector<Part> split(const std::string& text, const std::string& style) {
     if (!end.empty()) parts.push_back({end, false});
     return parts;
   }
-  // Engines 5.5-5.13: start code, per-layer flushes (some empty), the header before the last flush.
+  // Engines 5.5-5.13: start code, per-layer flushes (some empty), the header, then the end code
+  // in the last flush (as the released 5.5.0 sends them).
   parts.push_back({start, false});
   parts.push_back({std::string(), false});
-  for (std::size_t k = 0; k + 1 < layers.size(); ++k) {
+  for (std::size_t k = 0; k < layers.size(); ++k) {
     parts.push_back({layers[k], false});
     if (k % 2 == 0) parts.push_back({std::string(), false});
   }
   parts.push_back({header, true});
-  parts.push_back({(layers.empty() ? std::string() : layers.back()) + end, false});
+  parts.push_back({end, false});
   return parts;
 }
 
@@ -203,7 +204,8 @@ class Engine {
         std::string text = value.is_string() ? value.get<std::string>()
                            : value.is_boolean() ? (value.get<bool>() ? "True" : "False")
                                                 : value.dump();
-        const std::string name = key.starts_with("_plugin__") ? key : renamed(key);
+        // The slicer renames only its plugins' settings; the engine's own keep their names.
+        const std::string name = key.starts_with("maam_") ? renamed(key) : key;
         global[name] = text;
       }
     }
@@ -279,7 +281,9 @@ int main(int argc, char** argv) {
   app.add_option("--connect", connect, "talk to a running plugin at HOST:PORT instead");
   app.add_option("--plugin-arg", plugin_args, "extra argument for the plugin (repeatable)");
   app.add_option("--input", first_input, "G-code to stream")->required();
-  app.add_option("--settings", a.settings_file, "JSON object of the plugin's settings (plain keys; renamed like the slicer does)");
+  app.add_option("--settings", a.settings_file,
+                 "JSON object of settings: the plugin's maam_* keys are renamed as the slicer does, the engine's own "
+                 "(machine_width, material_diameter, ...) are sent as they are");
   app.add_option("--output", a.output, "joined answers")->required();
   app.add_option("--style", style, "call order: per-layer (engines 5.5-5.13), header-first (main branch), whole")
       ->check(CLI::IsMember({"per-layer", "header-first", "whole"}))->capture_default_str();

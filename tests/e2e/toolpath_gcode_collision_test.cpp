@@ -114,9 +114,15 @@ TEST(DialectCollision, ThroughThePluginAsTheEngineCallsIt) {
   const std::string on = read_text(dir / "on.gcode"), off = read_text(dir / "off.gcode");
   EXPECT_NE(on.find("collision checking on"), std::string::npos);
   EXPECT_NE(off.find("collision checking off"), std::string::npos);
-  // Collision on by default, and the same plan maam-plan --input makes.
+  // Collision on by default, and the same plan maam-plan --input makes; the plugin alone notes in
+  // the engine's header, which came after the last layer, what had been planned by then.
   const PlannerSettings settings = PlannerSettings::from_profile(profile);
-  EXPECT_EQ(on, convert_toolpath_gcode_file(text, profile, settings, "wall.gcode", load_collision_meshes(profile)).gcode);
+  const std::size_t note_at = on.rfind('\n', on.find("): planned print time ")) + 1;
+  ASSERT_TRUE(on.substr(note_at).starts_with("; maam ")) << on.substr(note_at, 200);
+  std::string on_without_note = on;
+  on_without_note.erase(note_at, on.find('\n', note_at) + 1 - note_at);
+  EXPECT_EQ(on_without_note,
+            convert_toolpath_gcode_file(text, profile, settings, "wall.gcode", load_collision_meshes(profile)).gcode);
 
   const PrintJob job = converter_job(text, profile);
   const test::CollisionRecheck with = test::recheck_collisions(job, profile, on);

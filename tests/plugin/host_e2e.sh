@@ -38,9 +38,12 @@ run_styles() {  # input settings prefix: every style must keep the plugin
       2>>host.log || fail "style $style: the engine would not keep the plugin: $(tail -2 host.log)"
   done
 }
+# The one line that depends on the call order: what had been planned when the engine's header came.
+unnote() { grep -v '^; maam [^:]*): planned print time' "$1"; }
+same() { cmp <(unnote "$1") <(unnote "$2"); }
 same_styles() {
-  cmp "$1_per-layer.gcode" "$1_whole.gcode" || fail "per-layer and whole differ"
-  cmp "$1_header-first.gcode" "$1_whole.gcode" || fail "header-first and whole differ"
+  same "$1_per-layer.gcode" "$1_whole.gcode" || fail "per-layer and whole differ"
+  same "$1_header-first.gcode" "$1_whole.gcode" || fail "header-first and whole differ"
 }
 
 case "$case_name" in
@@ -49,7 +52,7 @@ case "$case_name" in
     run_styles dome.gcode on.json on
     same_styles on
     plan_checked dome.gcode plan.gcode
-    cmp on_whole.gcode plan.gcode || fail "the plugin's output differs from maam-plan --input"
+    same on_whole.gcode plan.gcode || fail "the plugin's output differs from maam-plan --input"
     grep -q '^; maam .*collision checking on' on_whole.gcode || fail "the output does not say collision checking was on"
     [ "$(json plan.gcode.json "d['collision']['enabled'] and d['collision']['pose_checks'] > 0")" = True ] \
       || fail "the report carries no collision counters"
@@ -60,7 +63,23 @@ case "$case_name" in
       || fail "re-read segments do not match the waypoints"
     share="$(json plan.gcode.json "d['executed']['out_of_band_share']")"
     python3 -c "import sys; sys.exit(0 if float('$share') <= 0.005 else 1)" || fail "out-of-band share $share > 0.5%"
-    echo "three orders identical and equal to maam-plan; out-of-band share $share"
+    # The planned print time: the total after the engine's last line, the same in every order and
+    # maam-plan's; in the header, what was planned when the header came (engines 5.5-5.13 send it
+    # after their last layer, the main branch before any).
+    total="$(json plan.gcode.json "round(d['planned_print_time_s'])")"
+    [ "$total" -gt 0 ] || fail "maam-plan reports no planned print time"
+    for style in per-layer header-first whole; do
+      [ "$(grep -A1 '^;End of Gcode' "on_$style.gcode" | tail -1)" = "; maam: planned print time $total s (the host's estimate for its own motion: 0 s)" ] \
+        || fail "$style: no planned print time of $total s after ';End of Gcode'"
+    done
+    so_far="$(sed -n 's/^; maam [^:]*): planned print time \([0-9]*\) s for the 8 layers (the end code follows.*/\1/p' on_per-layer.gcode)"
+    [ -n "$so_far" ] && [ "$so_far" -gt 0 ] && [ "$so_far" -le "$total" ] || fail "per-layer: no planned time of the 8 layers in the header"
+    [ "$(sed -n '3p' on_per-layer.gcode)" = "$(grep '^; maam [^:]*): planned print time' on_per-layer.gcode)" ] \
+      || fail "per-layer: the planned time is not right after the header's ;TIME: line"
+    grep -q '^; maam [^:]*collision checking on): planned print time at the end of the file' on_header-first.gcode \
+      || fail "header-first: the header says nothing"
+    grep -q '^; maam [^:]*): planned print time' on_whole.gcode && fail "whole: a header line, though no header came alone"
+    echo "three orders identical and equal to maam-plan; out-of-band share $share; planned $total s, header: $so_far s for the layers"
     ;;
   passthrough)
     run_styles dome.gcode off.json off
@@ -77,7 +96,7 @@ case "$case_name" in
     # A package of another version renames the keys with another prefix: still matched.
     "${host[@]}" --input dome.gcode --settings on_nc.json --package-version 9.8.7 --output v9.gcode 2>>host.log || fail "host"
     plan dome.gcode plan.gcode
-    cmp v9.gcode plan.gcode || fail "keys of another package version were not matched"
+    same v9.gcode plan.gcode || fail "keys of another package version were not matched"
     ;;
   big_body)
     # More than 4 MiB in one call: verbose numbers the compact output does not repeat.
@@ -87,7 +106,7 @@ case "$case_name" in
     "${host[@]}" --input big.gcode --settings on_nc.json --style whole --output big_out.gcode --summary big.json 2>>host.log \
       || fail "a body over 4 MiB killed the slice: $(tail -2 host.log)"
     plan big.gcode plan.gcode
-    cmp big_out.gcode plan.gcode || fail "the big body's answer differs from maam-plan"
+    same big_out.gcode plan.gcode || fail "the big body's answer differs from maam-plan"
     grep -q 'would exceed' big_out.gcode && fail "the big body fell back although its answer fits"
     echo "in $(size big.gcode) bytes, out $(size big_out.gcode) bytes"
     ;;
@@ -108,7 +127,7 @@ case "$case_name" in
     [ "$(json grow.json "d['slices']['first']['largest_answer'] <= 4194304")" = True ] || fail "answer over 4 MiB"
     # Per layer, every answer fits: the same input is planned normally.
     "${host[@]}" --input grow.gcode --settings on_fine.json --style per-layer --output grow_layers.gcode 2>>host.log || fail "per-layer"
-    cmp grow_layers.gcode plan.gcode || fail "per-layer answers differ from maam-plan"
+    same grow_layers.gcode plan.gcode || fail "per-layer answers differ from maam-plan"
     ;;
   interleaved)
     # Two slices on one server, calls alternating, different machines: they must not mix.
@@ -119,8 +138,8 @@ case "$case_name" in
       --second-settings on_g93.json --second-output b.gcode --summary ab.json 2>>host.log || fail "interleaved: $(tail -2 host.log)"
     plan dome.gcode plan_a.gcode
     plan dome2.gcode plan_b.gcode "$work/g93.json"
-    cmp a.gcode plan_a.gcode || fail "slice A mixed with slice B"
-    cmp b.gcode plan_b.gcode || fail "slice B mixed with slice A"
+    same a.gcode plan_a.gcode || fail "slice A mixed with slice B"
+    same b.gcode plan_b.gcode || fail "slice B mixed with slice A"
     grep -q '^G93' b.gcode || fail "slice B is not in its profile's dialect"
     grep -q '^G93' a.gcode && fail "slice A got slice B's dialect"
     echo "two interleaved slices stayed apart"
@@ -162,7 +181,7 @@ case "$case_name" in
     "${host[@]}" --input sc.gcode --settings on.json --style per-layer --output sc_out.gcode 2>>host.log || fail "host"
     host_s=$(python3 -c "import time; print(round(time.time() - $start, 1))")
     plan_checked sc.gcode plan.gcode
-    cmp sc_out.gcode plan.gcode || fail "plugin output differs from maam-plan"
+    same sc_out.gcode plan.gcode || fail "plugin output differs from maam-plan"
     [ "$(json plan.gcode.json "d['executed']['extruding_segments'] == d['segments']['printed'] == d['waypoints'] - d['toolpaths']")" = True ] \
       || fail "waypoints lost: $(json plan.gcode.json "d['segments'], d['executed']")"
     share="$(json plan.gcode.json "d['executed']['out_of_band_share']")"

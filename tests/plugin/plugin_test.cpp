@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "converters.hpp"
+#include "maam/version.hpp"
 #include "plugin_settings.hpp"
 #include "semver_range.hpp"
 #include "slice_session.hpp"
@@ -157,6 +158,57 @@ TEST(SliceSession, AnswerOverTheLimitFallsBackToTheChunk) {
   EXPECT_NE(b.error.find("smaller chunks"), std::string::npos);
 }
 
+TEST(PluginSettings, TheSlicersOwnSettingsShapeThePlan) {
+  const PluginSettings s = parse_plugin_settings({{"machine_width", "220"}, {"machine_depth", "220"},
+                                                  {"material_diameter", "2.85"}, {"line_width", "bad"}});
+  EXPECT_TRUE(s.host.bed_framed());
+  EXPECT_DOUBLE_EQ(*s.host.filament_diameter_mm, 2.85);
+  ASSERT_EQ(s.problems.size(), 1u);
+  EXPECT_NE(s.problems[0].find("line_width = 'bad'"), std::string::npos);
+}
+
+TEST(SliceSession, ACallOverItsBudgetIsAnsweredUnchangedWithTheReason) {
+  PluginSettings on;
+  on.enable = true;
+  const std::string body = sample_body();
+  SliceSession session(kProfiles, 0.0);
+  session.set_settings(on);
+  const Answer a = session.postprocess(body);
+  ASSERT_TRUE(a.ok) << "the host must never see an error for it";
+  ASSERT_TRUE(a.gcode.starts_with("; maam: this chunk is returned unchanged (part frame): planning it would outlast "
+                                  "the engine's 5-minute call deadline"))
+      << a.gcode.substr(0, 200);
+  EXPECT_EQ(a.gcode.substr(a.gcode.find('\n') + 1), body);
+}
+
+TEST(SliceSession, TheEnginesLateHeaderGetsThePlannedTimeSoFar) {
+  PluginSettings on;
+  on.enable = true;
+  on.collision = false;
+  const std::string body = sample_body();
+  const std::string header = ";FLAVOR:Marlin\n;TIME:77\n;Filament used: 1m\n;Layer height: 0.2\n";
+  SliceSession late(kProfiles);
+  late.set_settings(on);
+  ASSERT_TRUE(late.postprocess(body).ok);
+  const std::string h = late.postprocess(header).gcode;
+  const std::string prefix = fmt::format(";FLAVOR:Marlin\n;TIME:77\n; maam {} (profile reference_platform_bc, collision "
+                                         "checking off): planned print time so far ", version());
+  ASSERT_TRUE(h.starts_with(prefix)) << h;
+  EXPECT_GT(std::stod(h.substr(prefix.size())), 0.0);
+  EXPECT_NE(h.find(" s, layers 0 to 1 (the rest follows: the file's total is in its last lines)"), std::string::npos) << h;
+  EXPECT_TRUE(h.ends_with(";Filament used: 1m\n;Layer height: 0.2\n"));
+  SliceSession first(kProfiles);  // the main branch sends its header first
+  first.set_settings(on);
+  EXPECT_EQ(first.postprocess(header).gcode,
+            fmt::format(";FLAVOR:Marlin\n;TIME:77\n; maam {} (profile reference_platform_bc, collision checking off): "
+                        "planned print time at the end of the file (this header came before any layer was planned)\n"
+                        ";Filament used: 1m\n;Layer height: 0.2\n", version()));
+  on.enable = false;
+  SliceSession off(kProfiles);
+  off.set_settings(on);
+  EXPECT_EQ(off.postprocess(header).gcode, header) << "checkbox off: byte-identical";
+}
+
 TEST(SliceStore, SlicesStayApartAndIdleOnesAreDropped) {
   SliceStore store(kProfiles, std::chrono::seconds(0));
   auto a = store.get("a");
@@ -195,7 +247,7 @@ class InProcessServer : public ::testing::Test {
   }
   void TearDown() override { server_->Shutdown(); }
 
-  PluginServices services_{kProfiles, std::chrono::seconds(60)};
+  PluginServices services_{kProfiles, std::chrono::seconds(60), kDefaultCallBudgetS};
   std::unique_ptr<grpc::Server> server_;
   std::shared_ptr<grpc::Channel> channel_;
   int port_ = 0;

@@ -9,7 +9,7 @@ if [ ! -d "$tp" ]; then echo "SKIP: $tp absent: no real engine to slice with"; e
 export MAAM_BUILD_DIR="$build"
 engine="$("$src/installer/real-engine.sh" path)" || { echo "FAIL: the real engine is not built (installer/real-engine.sh build)" >&2; exit 1; }
 work="$(mktemp -d "${TMPDIR:-/tmp}/maam_real_engine_${case_name}.XXXXXX")"
-trap 'rm -rf "$work"' EXIT
+trap '[ -n "${MAAM_KEEP_WORK:-}" ] || rm -rf "$work"' EXIT
 cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2], {'d': d}))" "$1" "$2"; }
@@ -66,21 +66,55 @@ check_model() {
   # maam-plan re-reads what it writes (its report's "executed"): planned from the engine's own
   # G-code it must write exactly what came back through the engine, so its counts are that text's.
   # The frontend's settings block (;SETTING_3, the user's values) is no G-code: left out of both.
+  # The engine's settings the plugin read (its bed, filament, line width, layer height) go to
+  # maam-plan and maam-host too. The plugin alone notes in the engine's header, which the engine
+  # sends after its last layer, the time planned so far: that line is left out of the comparison.
   body absent.gcode > engine_body.gcode
   body on.gcode > on_body.gcode
+  python3 -c "import json,sys; json.dump(json.load(open(sys.argv[1]))['host_settings'], open(sys.argv[2], 'w'))" \
+    on.json host_settings.json
+  grep -q '"machine_width"' host_settings.json || fail "the frontend's summary does not list the engine's bed settings"
   "$build/maam-plan" --input engine_body.gcode --machine "$src/machine_profiles/reference_platform_bc.json" \
-    --output plan.gcode --report plan.json 2> plan.err || fail "maam-plan on the engine's G-code: $(tail -2 plan.err)"
-  cmp plan.gcode on_body.gcode || fail "maam on through the engine differs from maam-plan on the engine's own G-code"
+    --host-settings host_settings.json --output plan.gcode --report plan.json 2> plan.err \
+    || fail "maam-plan on the engine's G-code: $(tail -2 plan.err)"
+  header_note="$(grep '^; maam [^:]*): planned print time' on_body.gcode)" || fail "maam on: no planned time in the header"
+  [[ "$header_note" == *" s for the $count layers (the end code follows"* ]] \
+    || fail "maam on: the header's planned time is not of all $count layers: $header_note"
+  [ "$(grep -A1 '^;TIME:' on_body.gcode | tail -1)" = "$header_note" ] || fail "maam on: the planned time is not after ;TIME:"
+  grep -v '^; maam [^:]*): planned print time' on_body.gcode | cmp plan.gcode - \
+    || fail "maam on through the engine differs from maam-plan on the engine's own G-code"
+  total="$(json plan.json "round(d['planned_print_time_s'])")"
+  estimate="$(json plan.json "round(d['host_estimate_s'])")"
+  [ "$(grep -A1 '^;End of Gcode' on_body.gcode | tail -1)" = "; maam: planned print time $total s (the host's estimate for its own motion: $estimate s)" ] \
+    || fail "maam on: no planned print time of $total s after ';End of Gcode'"
+  # Cura's bed coordinates: the bed's centre over the part origin, its surface the platform top.
+  python3 - absent.gcode.stats.json plan.json host_settings.json <<'PY' || fail "the engine's coordinates were not placed on the machine"
+import json, sys
+engine = json.load(open(sys.argv[1]))["extruded_extent"]
+plan = json.load(open(sys.argv[2]))
+host = json.load(open(sys.argv[3]))
+offset = plan["input"]["host"]["part_offset_mm"]
+want = [-float(host["machine_width"]) / 2, -float(host["machine_depth"]) / 2]
+assert all(abs(o - w) < 1e-9 for o, w in zip(offset, want)), f"offset {offset}, bed centre {want}"
+ours = plan["executed"]["extruded_extent_mm"]
+for k in ("min", "max"):
+    for i in range(3):
+        assert abs(ours[k][i] - (engine[k][i] + offset[i])) < 2e-3, f"{k}[{i}]: {ours[k][i]} vs {engine[k][i]} + {offset[i]}"
+lowest = plan["executed"]["lowest_above_platform_mm"]
+assert abs(lowest - engine["min"][2]) < 2e-3, f"first layer {lowest} mm above the platform, the engine's {engine['min'][2]}"
+print(f"placed: the engine's extent {engine} lands at {ours} in the part frame; first layer {lowest:.3f} mm above the platform")
+PY
   [ "$(json plan.json "'error' not in d['executed'] and d['executed']['extruding_segments']")" = "$want" ] \
     || fail "the executor re-read $(json plan.json "d['executed']") extruding segments, the engine wrote $want"
   [ "$(json plan.json "d['executed']['below_band'] + d['executed']['above_band']")" = 0 ] \
     || fail "re-read under the profile: segments outside the band: $(json plan.json "d['executed']")"
   # maam-host fed the engine's own G-code (the text the engine sends the plugin) with the setting
-  # the frontend changed: the same bytes as through the real engine, though it cuts the text into
-  # other calls than the engine's flushes.
-  echo '{"maam_enable": true}' > host_settings.json
+  # the frontend changed and the engine's settings the plugin reads: the same bytes as through the
+  # real engine, though it cuts the text into other calls than the engine's flushes.
+  python3 -c "import json,sys; d=json.load(open(sys.argv[1])); d['maam_enable'] = True; json.dump(d, open(sys.argv[2], 'w'))" \
+    host_settings.json host_on.json
   "$build/maam-host" --plugin "$build/maam-plugin" --plugin-arg=--profiles --plugin-arg="$src/machine_profiles" \
-    --input engine_body.gcode --settings host_settings.json --style per-layer --output host.gcode \
+    --input engine_body.gcode --settings host_on.json --style per-layer --output host.gcode \
     --summary host.json 2> host.err || fail "maam-host: $(tail -2 host.err)"
   cmp host.gcode on_body.gcode || fail "maam-host's answer differs from the real engine's maam-on output"
   echo "$name: $lines lines, $chunks G-code chunks, $count layers, $want extruding moves" \
@@ -92,6 +126,7 @@ check_model() {
   echo "maam-host: the same bytes in $(json host.json "d['slices']['first']['calls']") calls" \
        "(the engine: $chunks chunks and the prefix)"
   echo "engine seconds: absent $(seconds absent), off $(seconds off), on $(seconds on)"
+  echo "planned print time $total s, the engine's estimate $estimate s; header: ${header_note#*): }"
 }
 
 case "$case_name" in
@@ -122,6 +157,15 @@ case "$case_name" in
     within "$(json rel_absent.gcode.stats.json "d['total_e']")" "$(json rel_on.gcode.stats.json "d['total_e']")" 1e-5 \
       || fail "relative extrusion, maam on: total E $(json rel_on.gcode.stats.json "d['total_e']"), the engine's $(json rel_absent.gcode.stats.json "d['total_e']")"
     echo "relative extrusion: $got extruding moves, total E $(json rel_on.gcode.stats.json "d['total_e']") as the engine's"
+    # A plugin whose planning budget is spent at once (as a plan that would outlast the engine's
+    # 5-minute deadline): every chunk comes back unchanged with the reason, the engine finishes.
+    slice budget bin/cube.stl on --plugin-arg=--call-budget --plugin-arg=0 || fail "budget 0: $(tail -3 budget.err)"
+    [ "$(json budget.json "d['finished'] and d['engine_status'] == 0")" = True ] || fail "budget 0: the engine did not finish"
+    unchanged="$(grep -c "^; maam: this chunk is returned unchanged (part frame): planning it would outlast the engine's 5-minute call deadline" budget.gcode || true)"
+    [ "$unchanged" -ge "$(sed -n 's/^;LAYER_COUNT://p' first.gcode)" ] || fail "budget 0: only $unchanged chunks say why they are unchanged"
+    body first.gcode > first_body.gcode
+    body budget.gcode | grep -v '^; maam: ' | cmp - first_body.gcode || fail "budget 0: the chunks are not the engine's own"
+    echo "budget 0: the engine finished; $unchanged chunks came back unchanged, each saying why"
     ;;
   cylinder)
     # 30 mm across and high, 300 layers: more than 50,000 lines in some 300 chunks.

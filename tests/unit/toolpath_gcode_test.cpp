@@ -33,6 +33,85 @@ std::vector<std::size_t> layer_starts(const std::string& text) {
   return cuts;
 }
 
+//! The dome's text with every position moved by `shift` (a host writing bed coordinates).
+std::string shifted_dome_dialect(const Vec3& shift) {
+  SampleModel dome = make_dome({});
+  for (Layer& l : dome.job.layers)
+    for (Toolpath& p : l.toolpaths)
+      for (Waypoint& w : p.waypoints) {
+        w.thickness_mm = 0.3;
+        w.position_mm += shift;
+      }
+  return write_toolpath_gcode(dome.job, 1.75, 1200.0);
+}
+
+TEST(ToolpathGcodeConverter, BedCoordinatesArePrintedWhereThePartFrameWouldBe) {
+  const MachineProfile profile = test::reference_machine();
+  const HostSettings bed = read_host_settings({{"machine_width", "200"}, {"machine_depth", "180"}});
+  const Vec3 offset = host_offset_mm(bed, profile);
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile), std::nullopt, bed);
+  const std::string out = c.convert(shifted_dome_dialect(-offset));
+  EXPECT_NE(out.find("\n; maam: the host's bed coordinates X100.000 Y90.000 Z0"), std::string::npos);
+  EXPECT_EQ(c.report().skipped_segments, 0u);
+  // Re-read under the profile, every segment ends where the part-frame dome puts it.
+  const PrintJob dome = read_toolpath_gcode(dome_dialect());
+  std::istringstream in(out);
+  ExecutionOptions keep;
+  keep.keep_segments = true;
+  const ExecutionStats e = execute_gcode(in, profile, keep);
+  std::size_t k = 0;
+  double worst = 0.0;
+  for (const Layer& l : dome.layers)
+    for (const Toolpath& p : l.toolpaths)
+      for (std::size_t i = 1; i < p.waypoints.size(); ++i, ++k) {
+        ASSERT_LT(k, e.segments.size());
+        worst = std::max(worst, (e.segments[k].to_mm - p.waypoints[i].position_mm).norm());
+      }
+  EXPECT_EQ(k, e.extruding_segments);
+  EXPECT_LT(worst, 2e-3);
+}
+
+TEST(ToolpathGcodeConverter, ACallPastItsDeadlineIsAbandonedAndTheNextStartsFromAnUnknownPose) {
+  const std::string text = dome_dialect();
+  const MachineProfile profile = test::reference_machine();
+  const PlannerSettings settings = PlannerSettings::from_profile(profile);
+  const std::vector<std::size_t> cuts = layer_starts(text);
+  ASSERT_GT(cuts.size(), 3u);
+  ToolpathGcodeConverter c(profile, settings);
+  const std::string first = c.convert(std::string_view(text).substr(0, cuts[1]));
+  EXPECT_THROW(c.convert(std::string_view(text).substr(cuts[1], cuts[2] - cuts[1]), deadline_in(0.0)), BudgetExceeded);
+  EXPECT_EQ(c.report().budget_exceeded, 1u);
+  EXPECT_EQ(c.layer(), 1) << "the abandoned chunk's lines were read on";
+  const std::string third = c.convert(std::string_view(text).substr(cuts[2], cuts[3] - cuts[2]));
+  std::istringstream in(third);
+  std::string line;
+  while (std::getline(in, line) && !line.starts_with("G0") && !line.starts_with("G1")) {}
+  for (const char* axis : {"X", "Y", "Z", "B", "C"})
+    EXPECT_NE(line.find(std::string(" ") + axis), std::string::npos) << "the first move after it, " << line << ", lacks " << axis;
+  EXPECT_NO_THROW(c.convert(std::string_view(text).substr(cuts[3]), deadline_in(600.0)));
+}
+
+TEST(ToolpathGcodeConverter, ThePlannedPrintTimeFollowsTheHostsLastLine) {
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  std::string text = dome_dialect();  // the dialect's file has Cura's header and last line
+  const std::size_t time_line = text.find("\n;TIME:0\n");
+  ASSERT_NE(time_line, std::string::npos);
+  text.replace(time_line, 9, "\n;TIME:42\n");
+  const std::string out = c.convert(text);
+  const double planned = c.report().planned_time_s;
+  ASSERT_GT(planned, 0.0);
+  ASSERT_TRUE(c.report().host_estimate_s.has_value());
+  EXPECT_DOUBLE_EQ(*c.report().host_estimate_s, 42.0);
+  EXPECT_NE(out.find(fmt::format(";End of Gcode\n; maam: planned print time {:.0f} s (the host's estimate for its own "
+                                 "motion: 42 s)\n", planned)),
+            std::string::npos);
+  // Planned feeds, re-read without acceleration: the executor's time is of the same motion.
+  std::istringstream again(out);
+  const ExecutionStats e = execute_gcode(again, profile);
+  EXPECT_NEAR(e.print_time_s, planned, 0.05 * planned);
+}
+
 TEST(ToolpathGcodeReader, KeepsModalOrientationAndExtrusionAmounts) {
   ToolpathGcodeReader r;
   EXPECT_EQ(r.read(";LAYER:4").layer, 4);

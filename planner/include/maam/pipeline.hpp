@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,9 @@ struct PipelineOptions {
   std::optional<double> singular_angle_deg;  //!< overrides the profile
   std::optional<double> target_speed_mm_s;   //!< overrides the profile
   unsigned threads = 0;                   //!< 0: all cores; output does not depend on it
+  //! G-code input only: a JSON object of the host slicer's settings under Cura's names (the
+  //! values the plugin receives), for the text's bed frame, filament and bead sizes.
+  std::filesystem::path host_settings;
   std::string command_line;               //!< echoed in the G-code header
   //! Called on the calling thread as the run goes: the stage ("reading", "thickness", "collision
   //! set-up", "planning", "writing", "checking") and the share of it done, 0 to 1. For progress
@@ -63,7 +67,12 @@ struct ToolpathGcodeRun {
 ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const MachineProfile& profile,
                                              const PlannerSettings& settings, const std::string& source_name,
                                              std::optional<CollisionMeshes> collision = std::nullopt,
-                                             const std::function<void(double share)>& progress = {});
+                                             const std::function<void(double share)>& progress = {},
+                                             const HostSettings& host = {});
+
+//! A JSON object of host settings (text, number or true/false values) as the slicer's text
+//! values; InputError names the file and what is wrong.
+std::map<std::string, std::string> load_host_settings_file(const std::filesystem::path& file);
 
 //! run_pipeline's branch for a G-code file input (maam-plan --input FILE.gcode).
 PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options);

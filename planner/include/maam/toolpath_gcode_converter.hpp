@@ -19,6 +19,7 @@
 #include "maam/collision/collision_model.hpp"
 #include "maam/gcode/gcode_move_writer.hpp"
 #include "maam/io/toolpath_gcode_reader.hpp"
+#include "maam/machine/host_settings.hpp"
 #include "maam/machine/machine_profile.hpp"
 #include "maam/plan/planner.hpp"
 
@@ -52,19 +53,29 @@ struct ConverterReport {
   double sweep_inflation_mm = 0.0;
   double collision_setup_s = 0.0;         //!< building the models and checkers, all units
   double plan_s = 0.0;                    //!< planning, all units
+  //! The motion written so far at its planned feeds (moves, retractions, primes; no dwells or
+  //! heating), and the host's own estimate from its ';TIME:' header line when one passed.
+  double planned_time_s = 0.0;
+  std::optional<double> host_estimate_s;
+  std::optional<long> host_layer_count;   //!< from the host's ';LAYER_COUNT:' line
+  std::size_t budget_exceeded = 0;        //!< chunks abandoned because the planning budget ran out
 };
 
 class ToolpathGcodeConverter {
  public:
   //! With `collision` meshes each unit is planned against the platform and every bead printed
   //! before it (earlier units and the unit's own earlier waypoints); without, unchecked.
+  //! `host`: what the slicer said of its text (its bed frame, filament and bead sizes), applied
+  //! to the profile and the reader, and named in the preamble.
   ToolpathGcodeConverter(MachineProfile profile, PlannerSettings settings,
-                         std::optional<CollisionMeshes> collision = std::nullopt);
+                         std::optional<CollisionMeshes> collision = std::nullopt, const HostSettings& host = {});
   ToolpathGcodeConverter(const ToolpathGcodeConverter&) = delete;  // members refer to profile_
   ToolpathGcodeConverter& operator=(const ToolpathGcodeConverter&) = delete;
 
-  //! The chunk's own output. Never throws for bad lines: they become comments and notes.
-  std::string convert(std::string_view chunk);
+  //! The chunk's own output. Never throws for bad lines: they become comments and notes. Past
+  //! `deadline` it throws BudgetExceeded. After any throw the chunk's lines count as run (the
+  //! caller sends them unchanged) and the machine's pose is unknown.
+  std::string convert(std::string_view chunk, Deadline deadline = kNoDeadline);
 
   //! The engine got something else than our answer (a fallback): the machine's pose is unknown,
   //! so the next travel goes up to the safe height first.
@@ -75,6 +86,8 @@ class ToolpathGcodeConverter {
   //! progress displays only.
   void set_progress(std::function<void(std::size_t bytes_done)> progress) { progress_ = std::move(progress); }
   const MachineProfile& profile() const { return profile_; }
+  //! The last ';LAYER:' number seen, -1 before the first.
+  long layer() const { return layer_; }
 
  private:
   struct UnitLine {
@@ -103,10 +116,13 @@ class ToolpathGcodeConverter {
   };
 
   //! Plans the collected unit and writes it: waypoints, plan, text.
-  void flush_unit(std::string& out);
+  void flush_unit(std::string& out, Deadline deadline);
+  //! A chunk that threw from `pos` on: the rest read without planning, the unit dropped, the pose
+  //! forgotten (the host runs the chunk unchanged).
+  void abandon(std::string_view chunk, std::size_t pos);
   UnitWaypoints collect_waypoints() const;
   double bead_thickness(const ToolpathLine& l) const;
-  UnitPlan plan_unit(const UnitWaypoints& waypoints);
+  UnitPlan plan_unit(const UnitWaypoints& waypoints, Deadline deadline);
   //! Grows the collision model by the unit's runs and hands its checkers to `settings`.
   void attach_collision(const PrintJob& job, PlannerSettings& settings, std::vector<FastCollisionChecker>& siblings);
   //! The unit's breaks, singular waypoints and collision counters into the report.
@@ -116,6 +132,8 @@ class ToolpathGcodeConverter {
   static void raw(std::string& out, const UnitLine& u);
   //! Lines that are not moves: host commands, layer markers, malformed lines, G91 moves.
   void pass_through(std::string& out, const UnitLine& u);
+  //! The host's ';TIME:' estimate noted; after Cura's ';End of Gcode' the planned print time.
+  void host_comment(std::string& out, std::string_view text);
   //! A move line that does not move the tip: a retraction, a prime, a feed change.
   void non_moving_line(std::string& out, const UnitLine& u);
   void travel_line(std::string& out, const ToolpathLine& l, std::size_t next, const UnitPlan& unit_plan);
@@ -143,6 +161,7 @@ class ToolpathGcodeConverter {
   KinematicChain chain_;
   GcodeMoveWriter words_;                 //!< compact; holds the machine pose as written and the modal F
   ToolpathGcodeReader reader_;
+  std::string host_description_;          //!< describe_host_settings(), for the preamble
   std::optional<CollisionMeshes> collision_;
   //! With collision: every extruding waypoint so far as beads, one layer per unit, and the checker
   //! on them (its counters, and those of the per-unit siblings, make the report's).

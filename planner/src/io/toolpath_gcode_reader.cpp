@@ -150,9 +150,9 @@ void ToolpathGcodeReader::read_motion(int number, const GcodeWords& w, ToolpathL
   out.from_mm = position_;
   out.from_orientation = orientation_;
   Vec3 to = position_;
-  if (w.has('X')) to.x() = w.get('X');
-  if (w.has('Y')) to.y() = w.get('Y');
-  if (w.has('Z')) to.z() = w.get('Z');
+  if (w.has('X')) to.x() = w.get('X') + offset_.x();
+  if (w.has('Y')) to.y() = w.get('Y') + offset_.y();
+  if (w.has('Z')) to.z() = w.get('Z') + offset_.z();
   Vec3 n = orientation_;
   if (w.has('I') || w.has('J') || w.has('K')) {
     // Absent components of a written vector are zero: the words give the whole vector.

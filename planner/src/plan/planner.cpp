@@ -118,6 +118,7 @@ class Planner {
       const Layer& layer = job_.layers[l];
       const int tool = layer.support ? model_.profile().support_tool : 0;
       for (std::size_t t = 0; t < layer.toolpaths.size(); ++t) {
+        check_deadline(settings_.deadline, "a toolpath");
         ++result_.summary.toolpaths;
         plan_toolpath(l, t, layer.toolpaths[t], tool);
         done += layer.toolpaths[t].waypoints.size();

@@ -51,6 +51,9 @@ struct ToolpathLine {
 //! Modal state of the dialect. Copyable: a converter keeps it between chunks.
 class ToolpathGcodeReader {
  public:
+  //! `host_offset_mm`: where the text's coordinates sit in the part frame (part = text + offset).
+  explicit ToolpathGcodeReader(const Vec3& host_offset_mm = Vec3::Zero()) : offset_(host_offset_mm) {}
+
   //! Classifies one line (without '\n') and advances the modal state.
   ToolpathLine read(std::string_view text);
 
@@ -72,6 +75,7 @@ class ToolpathGcodeReader {
   //! G0/G1: the new tip position and nozzle axis, E and F.
   void read_motion(int number, const GcodeWords& w, ToolpathLine& out);
 
+  Vec3 offset_;
   Vec3 position_ = Vec3::Zero();
   Vec3 orientation_ = Vec3::UnitZ();
   bool relative_e_ = false;               // firmwares start in M82

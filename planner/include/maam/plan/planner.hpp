@@ -14,6 +14,7 @@
 #include "maam/machine/machine_profile.hpp"
 #include "maam/plan/singularity.hpp"
 #include "maam/plan/smoothing.hpp"
+#include "maam/plan/time_budget.hpp"
 #include "maam/trajectory.hpp"
 #include "maam/waypoint.hpp"
 
@@ -58,6 +59,8 @@ struct PlannerSettings {
   //! Called on the planning thread after each toolpath with the waypoints planned so far (printed or
   //! not); empty: nothing is called. For progress displays only: the plan does not depend on it.
   std::function<void(std::size_t waypoints_done)> progress;
+  //! Checked before each toolpath: past it, plan() throws BudgetExceeded.
+  Deadline deadline = kNoDeadline;
 
   //! Profile values for the angle and speed.
   static PlannerSettings from_profile(const MachineProfile& profile);
