@@ -25,6 +25,10 @@ add_test(NAME layout.stage_includes
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_stage_includes.py ${PROJECT_SOURCE_DIR}/planner)
 set_tests_properties(layout.stage_includes PROPERTIES PASS_REGULAR_EXPRESSION ", 0 not allowed")
 
+# The executor's reading of a machine G-code file per line, for the LinuxCNC simulation tests.
+add_executable(maam-gcode-lines linuxcnc/gcode_lines.cpp)
+target_link_libraries(maam-gcode-lines PRIVATE maam::planner maam_warnings CLI11::CLI11)
+
 # LinuxCNC's own interpreter reads every LinuxCNC profile's G-code as written.
 add_test(NAME linuxcnc.rs274_accepts_every_profile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/rs274_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}

@@ -274,6 +274,8 @@ class Executor {
       }
     }
     if (moved && options_.keep_move_ends) stats_.move_ends.push_back({tip_to, chain_.orientation(to.rotary_rad), tool_});
+    if (moved && options_.keep_moves)
+      stats_.executed_moves.push_back({line, q_, to, (tip_to - tip_).norm(), t, t_accel, motion == 0, de > 0.0});
     q_ = to;
     tip_ = tip_to;
   }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "maam/machine/kinematics.hpp"
 #include "maam/machine/machine_profile.hpp"
 
 namespace maam {
@@ -31,9 +32,23 @@ struct MoveEnd {
   int tool = 0;
 };
 
+//! One line that moved an axis, as the controller receives it: for per-line timing against a
+//! controller's own run.
+struct ExecutedMove {
+  std::size_t line = 0;                   //!< 1-based line of the move
+  AxisConfig from;                        //!< machine axes before and after
+  AxisConfig to;
+  double tip_length_mm = 0.0;             //!< |tip after - tip before| (the path's chord)
+  double time_s = 0.0;                    //!< at the programmed feed, no acceleration
+  double time_accel_s = 0.0;              //!< from rest to rest under the axis accelerations
+  bool rapid = false;                     //!< G0
+  bool extruding = false;
+};
+
 struct ExecutionOptions {
   bool keep_segments = false;             //!< fill ExecutionStats::segments
   bool keep_move_ends = false;            //!< fill ExecutionStats::move_ends
+  bool keep_moves = false;                //!< fill ExecutionStats::executed_moves
 };
 
 struct ExecutionStats {
@@ -49,6 +64,7 @@ struct ExecutionStats {
   double filament_mm = 0.0;
   std::vector<ExecutedSegment> segments;  //!< extruding segments, when asked for
   std::vector<MoveEnd> move_ends;         //!< every move that moved an axis, when asked for
+  std::vector<ExecutedMove> executed_moves;  //!< the same moves, per line, when asked for
 
   double out_of_band_share() const {
     return extruding_segments ? double(below_band + above_band) / double(extruding_segments) : 0.0;
