@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "maam/error.hpp"
+#include "maam/gcode/controller_timing.hpp"
 #include "maam/gcode/gcode_executor.hpp"
 #include "maam/machine/machine_profile.hpp"
 
@@ -25,16 +26,20 @@ int main(int argc, char** argv) {
     const maam::ExecutionStats stats = maam::execute_gcode(in, profile, options);
     std::FILE* out = std::fopen(output.c_str(), "w");
     if (!out) throw maam::InputError(output, "cannot write the CSV file");
-    std::fprintf(out, "line,rapid,extruding,tip_mm,rotary_deg,time_s,time_accel_s\n");
-    for (const maam::ExecutedMove& m : stats.executed_moves) {
+    const std::vector<double> controller = maam::linuxcnc_move_times(stats.executed_moves, profile);
+    std::fprintf(out, "line,rapid,extruding,tip_mm,rotary_deg,time_s,time_accel_s,linuxcnc_s\n");
+    double controller_total = 0.0;
+    for (std::size_t i = 0; i < stats.executed_moves.size(); ++i) {
+      const maam::ExecutedMove& m = stats.executed_moves[i];
+      controller_total += controller[i];
       double rotary = 0.0;
       for (std::size_t a = 0; a < 2; ++a) rotary = std::max(rotary, std::abs(m.to.rotary_rad[a] - m.from.rotary_rad[a]));
-      std::fprintf(out, "%zu,%d,%d,%.6f,%.6f,%.9f,%.9f\n", m.line, m.rapid ? 1 : 0, m.extruding ? 1 : 0, m.tip_length_mm,
-                   maam::rad_to_deg(rotary), m.time_s, m.time_accel_s);
+      std::fprintf(out, "%zu,%d,%d,%.6f,%.6f,%.9f,%.9f,%.6f\n", m.line, m.rapid ? 1 : 0, m.extruding ? 1 : 0,
+                   m.tip_length_mm, maam::rad_to_deg(rotary), m.time_s, m.time_accel_s, controller[i]);
     }
     std::fclose(out);
-    std::fprintf(stderr, "maam-gcode-lines: %zu moves, %.1f s at the programmed feeds\n", stats.executed_moves.size(),
-                 stats.print_time_s);
+    std::fprintf(stderr, "maam-gcode-lines: %zu moves, %.1f s at the programmed feeds, %.1f s on LinuxCNC's planner\n",
+                 stats.executed_moves.size(), stats.print_time_s, controller_total);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "maam-gcode-lines: error: %s\n", e.what());

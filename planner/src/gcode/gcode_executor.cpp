@@ -274,8 +274,21 @@ class Executor {
       }
     }
     if (moved && options_.keep_move_ends) stats_.move_ends.push_back({tip_to, chain_.orientation(to.rotary_rad), tool_});
-    if (moved && options_.keep_moves)
-      stats_.executed_moves.push_back({line, q_, to, (tip_to - tip_).norm(), t, t_accel, motion == 0, de > 0.0});
+    if ((moved || de != 0.0) && options_.keep_moves) {
+      ExecutedMove m;
+      m.line = line;
+      m.from = q_;
+      m.to = to;
+      m.words_from_mm = tcp_ ? tip_ : q_.linear_mm;
+      m.words_to_mm = tcp_ ? tip_to : to.linear_mm;
+      m.extruder_mm = de;
+      m.tip_length_mm = (tip_to - tip_).norm();
+      m.time_s = t;
+      m.time_accel_s = t_accel;
+      m.rapid = motion == 0;
+      m.extruding = moved && de > 0.0;
+      stats_.executed_moves.push_back(m);
+    }
     q_ = to;
     tip_ = tip_to;
   }

@@ -32,12 +32,16 @@ struct MoveEnd {
   int tool = 0;
 };
 
-//! One line that moved an axis, as the controller receives it: for per-line timing against a
-//! controller's own run.
+//! One line that moved an axis (the extruder's included where it is an axis of the controller),
+//! as the controller receives it: for per-line timing against a controller's own run.
 struct ExecutedMove {
   std::size_t line = 0;                   //!< 1-based line of the move
   AxisConfig from;                        //!< machine axes before and after
   AxisConfig to;
+  //! The linear words as the controller reads them: machine axes, or the tip in TCP mode.
+  Vec3 words_from_mm = Vec3::Zero();
+  Vec3 words_to_mm = Vec3::Zero();
+  double extruder_mm = 0.0;               //!< material of the line (the extruder axis's travel)
   double tip_length_mm = 0.0;             //!< |tip after - tip before| (the path's chord)
   double time_s = 0.0;                    //!< at the programmed feed, no acceleration
   double time_accel_s = 0.0;              //!< from rest to rest under the axis accelerations
