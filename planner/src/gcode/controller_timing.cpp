@@ -116,22 +116,26 @@ class TrajectoryPlanner {
   TrajectoryPlanner(std::vector<Segment> segments, const ControllerTimingOptions& o)
       : seg_(std::move(segments)), period_(o.servo_period_s), v_limit_(o.max_linear_velocity) {}
 
-  //! The cycle count at which each line leaves the queue, times the period.
+  //! Each line's share of the servo cycles, as the controller reports its current line: while two
+  //! lines blend, the faster one's; in a line's last (split) cycle, its successor's.
   std::vector<double> run() {
-    std::vector<double> done(seg_.size(), 0.0);
+    std::vector<double> time(seg_.size(), 0.0);
     std::vector<std::size_t> order;
     for (std::size_t i = 0; i < seg_.size(); ++i)
       if (seg_[i].length >= kZeroLength) order.push_back(i);
-    double t = 0.0;
     for (std::size_t k = 0; k < order.size();) {
       Segment& tc = seg_[order[k]];
       Segment* nx = k + 1 < order.size() ? &seg_[order[k + 1]] : nullptr;
       tc.active = true;
+      bool next_reported = false;
       if (tc.splitting) {
         // The rest of the line is covered in this cycle; a parabolic successor gets the whole cycle.
         tc.progress = tc.length;
         tc.remove = true;
-        if (nx) update(*nx);
+        if (nx) {
+          update(*nx);
+          next_reported = true;
+        }
       } else {
         update(tc);
         if (nx) {
@@ -140,16 +144,14 @@ class TrajectoryPlanner {
           if (tc.blending_next) {
             nx->active = true;
             update(*nx);
+            next_reported = nx->v > tc.v;
           }
         }
       }
-      t += period_;
-      if (tc.remove) {
-        done[order[k]] = t;
-        ++k;
-      }
+      time[order[next_reported ? k + 1 : k]] += period_;
+      if (tc.remove) ++k;
     }
-    return done;
+    return time;
   }
 
  private:
@@ -229,15 +231,7 @@ std::vector<double> linuxcnc_move_times(const std::vector<ExecutedMove>& moves, 
     segments.back().finalized = false;
     segments.back().stop = true;  // the program ends at rest
   }
-  const std::vector<double> done = TrajectoryPlanner(std::move(segments), options).run();
-  std::vector<double> times(done.size(), 0.0);
-  double last = 0.0;
-  for (std::size_t i = 0; i < done.size(); ++i)
-    if (done[i] > 0.0) {
-      times[i] = done[i] - last;
-      last = done[i];
-    }
-  return times;
+  return TrajectoryPlanner(std::move(segments), options).run();
 }
 
 }  // namespace maam

@@ -27,7 +27,8 @@ struct ControllerTimingOptions {
   double extruder_max_acceleration = 100000.0;
 };
 
-//! The controller's time for each move, in order (moves from execute_gcode's keep_moves).
+//! The controller's time for each move, in order (moves from execute_gcode's keep_moves): the
+//! servo cycles in which it reports the move as its current line. They add up to the program's.
 std::vector<double> linuxcnc_move_times(const std::vector<ExecutedMove>& moves, const MachineProfile& profile,
                                         const ControllerTimingOptions& options = {});
 
