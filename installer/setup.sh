@@ -51,6 +51,10 @@ case "$mode" in
     # The released engine for the real_engine tests (reused when unchanged; without
     # ../shared/third_party it says so and those tests skip).
     MAAM_BUILD_DIR="$build_dir" installer/real-engine.sh build
+    # LinuxCNC's realtime part refuses to run as root: its simulation runs as a user of its own.
+    if [ "$(id -u)" -eq 0 ] && ! id maamsim >/dev/null 2>&1; then
+      useradd --system --create-home --shell /usr/sbin/nologin maamsim
+    fi
     ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
     ;;
   *)

@@ -36,6 +36,13 @@ add_test(NAME linuxcnc.rs274_accepts_every_profile
 set_tests_properties(linuxcnc.rs274_accepts_every_profile PROPERTIES
   LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "rs274 accepted [0-9]+ files")
 
+# One short slice under LinuxCNC's simulation, sampled every servo period, against the executor's
+# model of its trajectory planner.
+add_test(NAME linuxcnc.simulated_slice
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/sim_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(linuxcnc.simulated_slice PROPERTIES
+  LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "0 outside the band")
+
 # The command line itself: the bundled sample end to end, and clear errors for bad invocations.
 add_test(NAME cli.sample_end_to_end
   COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --machine reference_platform_bc

@@ -6,6 +6,7 @@
 #include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "maam/collision/collision_fast.hpp"
 #include "maam/collision/collision_model.hpp"
 #include "maam/error.hpp"
+#include "maam/gcode/controller_timing.hpp"
 #include "maam/gcode/gcode_writer.hpp"
 #include "maam/io/layer_thickness.hpp"
 #include "maam/io/memory_streams.hpp"
@@ -70,6 +72,7 @@ struct StrategyOutput {
   std::string gcode;
   WriteStats written;
   ExecutionStats executed;
+  std::optional<double> linuxcnc_time_s;  //!< LinuxCNC profiles: its trajectory planner's time, modelled
   double plan_s = 0, write_s = 0, verify_s = 0;
 };
 
@@ -100,13 +103,21 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   t = Clock::now();
   ViewSource source(out.gcode);
   std::istream in(&source);
-  out.executed = execute_gcode(in, profile);
+  ExecutionOptions options;
+  options.keep_moves = profile.controller == Controller::linuxcnc;
+  out.executed = execute_gcode(in, profile, options);
+  if (options.keep_moves) {
+    const std::vector<double> times = linuxcnc_move_times(out.executed.executed_moves, profile);
+    out.linuxcnc_time_s = std::accumulate(times.begin(), times.end(), 0.0);
+    out.executed.executed_moves = {};
+  }
   out.verify_s = seconds_since(t);
   return out;
 }
 
-json execution_json(const ExecutionStats& e, const MachineProfile& profile) {
-  return json{{"extruding_segments", e.extruding_segments},
+json execution_json(const StrategyOutput& out, const MachineProfile& profile) {
+  const ExecutionStats& e = out.executed;
+  json j{{"extruding_segments", e.extruding_segments},
               {"below_band", e.below_band},
               {"above_band", e.above_band},
               {"out_of_band_share", e.out_of_band_share()},
@@ -119,6 +130,10 @@ json execution_json(const ExecutionStats& e, const MachineProfile& profile) {
                 {"below_band", e.below_band_accel}}},
               {"filament_mm", e.filament_mm},
               {"lines", e.lines}};
+  if (out.linuxcnc_time_s)
+    j["linuxcnc"] = {{"note", "LinuxCNC 2.9's trajectory planner modelled per 1 ms servo cycle (G64)"},
+                     {"print_time_s", *out.linuxcnc_time_s}};
+  return j;
 }
 
 //! The machine profile the options name, read once.
@@ -359,12 +374,12 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
   report["singular"] = singular_json(job, summary);
   report["breaks"] = breaks_json(job, summary);
   report["gcode"] = gcode_json(main_out);
-  report["executed"] = execution_json(main_out.executed, profile);
+  report["executed"] = execution_json(main_out, profile);
   if (outputs.other) {
     const StrategyOutput& base = options.baseline_output ? main_out : *outputs.other;
     const StrategyOutput& planned = options.baseline_output ? *outputs.other : main_out;
-    report["before_after"] = {{"baseline", execution_json(base.executed, profile)},
-                              {"planned", execution_json(planned.executed, profile)},
+    report["before_after"] = {{"baseline", execution_json(base, profile)},
+                              {"planned", execution_json(planned, profile)},
                               {"baseline_breaks", base.plan.summary.breaks.size()}};
   }
   report["timings_s"] = {{"profile", times.profile_s},

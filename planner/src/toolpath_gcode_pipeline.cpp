@@ -3,10 +3,12 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <numeric>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "maam/error.hpp"
+#include "maam/gcode/controller_timing.hpp"
 #include "maam/pipeline.hpp"
 #include "maam/version.hpp"
 #include "report/collision_report.hpp"
@@ -74,6 +76,7 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
     std::istringstream in(run.gcode);
     ExecutionOptions keep;
     keep.keep_segments = true;
+    keep.keep_moves = profile.controller == Controller::linuxcnc;
     const ExecutionStats e = execute_gcode(in, profile, keep);
     executed = {{"extruding_segments", e.extruding_segments},
                 {"below_band", e.below_band},
@@ -90,6 +93,11 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
       }
       executed["extruded_extent_mm"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
       executed["lowest_above_platform_mm"] = lo.z() - profile.platform_top_part_z_mm();
+    }
+    if (keep.keep_moves) {
+      const std::vector<double> times = linuxcnc_move_times(e.executed_moves, profile);
+      executed["linuxcnc"] = {{"note", "LinuxCNC 2.9's trajectory planner modelled per 1 ms servo cycle (G64)"},
+                              {"print_time_s", std::accumulate(times.begin(), times.end(), 0.0)}};
     }
   } catch (const InputError& e) {
     executed = {{"error", std::string("the output cannot be re-read: ") + e.what()}};
