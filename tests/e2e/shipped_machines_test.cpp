@@ -62,7 +62,10 @@ TEST_P(ShippedMachinePlans, BundledSampleRoundTripsThroughTheMachinesFK) {
 
   EXPECT_EQ(report["waypoints"]["read"], report["waypoints"]["printed"]);
   const auto& pose = report["pose_check"];
-  EXPECT_EQ(pose["matched"], pose["waypoints"]);
+  // LinuxCNC profiles join stop-bound rotary segments: the waypoints inside lie on the line.
+  EXPECT_EQ(pose["matched"].get<std::size_t>() + pose["on_joined_lines"]["waypoints"].get<std::size_t>(),
+            pose["waypoints"].get<std::size_t>());
+  EXPECT_LE(pose["on_joined_lines"]["max_position_error_um"].get<double>(), 25.0);
   EXPECT_GE(pose["waypoints"].get<std::size_t>(), report["waypoints"]["printed"].get<std::size_t>());
   EXPECT_LE(pose["max_position_error_um"].get<double>(), 2.0);
   EXPECT_LE(pose["max_orientation_error_deg"].get<double>(), 0.01);

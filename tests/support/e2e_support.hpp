@@ -17,10 +17,13 @@ struct SegmentCheck {
   std::size_t missing = 0;
   std::size_t first_missing_id = 0;
   double max_position_error_mm = 0.0;
+  std::size_t in_joined_lines = 0;        //!< found inside a line the writer joined (LinuxCNC)
+  double max_joined_error_mm = 0.0;       //!< their waypoints' distance to the line
 };
 
 //! Re-reads `gcode` with the profile's FK and checks that every segment between consecutive
-//! waypoints of every toolpath of the (re-read) input is printed, in order, within 2 um.
+//! waypoints of every toolpath of the (re-read) input is printed, in order, within 2 um, or lies
+//! within the joined-line tolerances on a line the writer joined.
 SegmentCheck check_segments(const PipelineOptions& options, const std::string& gcode);
 
 //! The reference dataset folder of one model, or empty when ../shared is absent.

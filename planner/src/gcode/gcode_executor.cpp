@@ -273,7 +273,7 @@ class Executor {
         stats_.segments.push_back(seg);
       }
     }
-    if (moved && options_.keep_move_ends) stats_.move_ends.push_back({tip_to, chain_.orientation(to.rotary_rad), tool_});
+    if (moved && options_.keep_move_ends) stats_.move_ends.push_back({tip_to, chain_.orientation(to.rotary_rad), tool_, to});
     if ((moved || de != 0.0) && options_.keep_moves) {
       ExecutedMove m;
       m.line = line;

@@ -8,6 +8,7 @@
 
 #include "maam/error.hpp"
 #include "maam/gcode/gcode_move_writer.hpp"
+#include "maam/gcode/line_interpolation.hpp"
 #include "maam/machine/feed.hpp"
 
 namespace maam {
@@ -29,6 +30,7 @@ class Writer {
         tcp_(profile.dialect == Dialect::tcp),
         g93_(profile.dialect == Dialect::inverse_time),
         rapid_g0_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::tcp),
+        merge_lines_(profile.controller == Controller::linuxcnc),
         tiny_segment_mm_(GcodeMoveWriter::value_of(1000, profile.precision_linear)) {
     buf_.reserve(1 << 20);
   }
@@ -127,17 +129,37 @@ class Writer {
   void print(const TrajectoryPath& path) {
     const auto& pts = path.points;
     for (std::size_t i = 1; i < pts.size(); ++i) {
+      const double t_first = planned_time_s(pts[i - 1], pts[i]);
+      // Where the controller would stop at every line, consecutive segments become one line.
+      std::size_t last = i;
+      // (Only from a point the machine stands at: a skipped segment's start is not.)
+      if (merge_lines_ && stop_time_s(pts[i - 1].axes, pts[i].axes) > t_first &&
+          written(pts[i - 1], tool_).same_words(cur()))
+        while (last + 1 < pts.size() && last + 1 - i < kMaxMergedSegments &&
+               stop_time_s(pts[last].axes, pts[last + 1].axes) > planned_time_s(pts[last], pts[last + 1]) &&
+               stays_on_path(pts, i - 1, last + 1))
+          ++last;
+      double filament = 0.0, merged_s = 0.0;
+      for (std::size_t j = i; j <= last; ++j) {
+        filament += segment_filament_mm(pts[j - 1].waypoint, pts[j].waypoint, profile_);
+        merged_s += j == i ? t_first : planned_time_s(pts[j - 1], pts[j]);
+      }
+      const std::size_t first = i;
+      stats_.merged_segments += last - i;
+      i = last;
       const WrittenPose to = written(pts[i], tool_);
-      const double filament = segment_filament_mm(pts[i - 1].waypoint, pts[i].waypoint, profile_);
       // Filament of segments too short to write, and rounding remainders, go to the next move.
       e_carry_mm_ += filament;
       if (to.same_words(cur())) continue;
-      double length_mm = (pts[i].waypoint.position_mm - pts[i - 1].waypoint.position_mm).norm();
-      // On very short segments the rounding of the written words changes the tip path the firmware
-      // sees by a sizeable fraction: plan with the longer of the two, so neither the tip speed nor
-      // the flow exceeds what the waypoints ask for.
-      if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, (to.tip_mm - cur().tip_mm).norm());
-      const double t = segment_time_s(cur().axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
+      double t = merged_s;
+      if (last == first) {
+        double length_mm = (pts[i].waypoint.position_mm - pts[i - 1].waypoint.position_mm).norm();
+        // On very short segments the rounding of the written words changes the tip path the
+        // firmware sees by a sizeable fraction: plan with the longer of the two, so neither the tip
+        // speed nor the flow exceeds what the waypoints ask for.
+        if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, (to.tip_mm - cur().tip_mm).norm());
+        t = segment_time_s(cur().axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
+      }
       const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
       const double t_run = marlin_time_s(to, feed, profile_.min_feedrate_mm_s, t);
       const std::int64_t e_units = GcodeMoveWriter::units(e_carry_mm_, profile_.precision_extrusion, "extrusion");
@@ -152,6 +174,44 @@ class Writer {
       stats_.planned_time_s += t_run;
     }
   }
+
+  //! The segment at the planned tip speed, within the axes' speeds.
+  double planned_time_s(const TrajectoryPoint& a, const TrajectoryPoint& b) const {
+    const double length_mm = (b.waypoint.position_mm - a.waypoint.position_mm).norm();
+    return segment_time_s(a.axes, b.axes, length_mm, profile_.target_speed_mm_s, profile_);
+  }
+
+  //! LinuxCNC plans a line that turns a rotary axis to stop at its end (no look-ahead there), so
+  //! it takes at least sqrt(2 max(axis step / axis acceleration)), whatever its feed.
+  double stop_time_s(const AxisConfig& a, const AxisConfig& b) const {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < 3; ++k)
+      worst = std::max(worst, std::abs(b.linear_mm[int(k)] - a.linear_mm[int(k)]) / profile_.linear[k].max_accel_mm_s2);
+    bool turns = false;
+    for (std::size_t r = 0; r < 2; ++r) {
+      const double step = std::abs(b.rotary_rad[r] - a.rotary_rad[r]);
+      turns = turns || step > 0.0;
+      worst = std::max(worst, step / profile_.rotary[r].max_accel_rad_s2);
+    }
+    return turns ? std::sqrt(2.0 * worst) : 0.0;
+  }
+
+  //! One line from point `a` to `b` passes every point between within the joined-line tolerances
+  //! (the tip as the controller interpolates the line, and the nozzle axis there).
+  bool stays_on_path(const std::vector<TrajectoryPoint>& pts, std::size_t a, std::size_t b) const {
+    // A margin within the tolerances: the written words round the line's ends.
+    constexpr double kMargin = 0.8;
+    const LineEnds line{pts[a].axes, pts[b].axes, pts[a].waypoint.position_mm, pts[b].waypoint.position_mm};
+    const double cos_tolerance = std::cos(deg_to_rad(kMargin * kJoinedLineToleranceDeg));
+    for (std::size_t j = a + 1; j < b; ++j) {
+      const LinePoint q = nearest_along(chain_, line, pts[j].waypoint.position_mm, tcp_, offset(tool_));
+      if ((q.tip_mm - pts[j].waypoint.position_mm).norm() > kMargin * kJoinedLineToleranceMm) return false;
+      if (q.axis.dot(pts[j].waypoint.orientation.normalized()) < cos_tolerance) return false;
+    }
+    return true;
+  }
+
+  static constexpr std::size_t kMaxMergedSegments = 16;
 
   void travel(const WrittenPose& to) {
     if (to.same_words(cur())) return;
@@ -254,6 +314,7 @@ class Writer {
   bool tcp_;
   bool g93_;
   bool rapid_g0_;
+  bool merge_lines_;                      //!< LinuxCNC: stop-bound rotary segments become one line
   double tiny_segment_mm_;  //!< below this, word rounding is a noticeable share of a segment
   std::string buf_;
   WriteStats stats_;

@@ -1,5 +1,6 @@
 #include "report/pose_check_report.hpp"
 
+#include "maam/gcode/line_interpolation.hpp"
 #include "maam/report/pose_check.hpp"
 
 namespace maam {
@@ -16,7 +17,14 @@ void add_pose_check(nlohmann::ordered_json& report, std::string_view gcode, cons
       {"max_position_error_um", position_um},
       {"max_orientation_error_deg", c.max_orientation_error_deg},
       {"limits", {{"position_um", kLimitUm}, {"orientation_deg", kLimitDeg}}},
-      {"within_limits", c.matched == c.waypoints && position_um <= kLimitUm && c.max_orientation_error_deg <= kLimitDeg}};
+      {"on_joined_lines", {{"note", "waypoints inside a line the writer joined (LinuxCNC): their distance to it"},
+                           {"waypoints", c.on_joined_lines},
+                           {"max_position_error_um", c.max_joined_position_error_mm * 1000.0},
+                           {"max_orientation_error_deg", c.max_joined_orientation_error_deg},
+                           {"limits", {{"position_um", kJoinedLineToleranceMm * 1000.0},
+                                       {"orientation_deg", kJoinedLineToleranceDeg}}}}},
+      {"within_limits", c.matched + c.on_joined_lines == c.waypoints && position_um <= kLimitUm &&
+                            c.max_orientation_error_deg <= kLimitDeg}};
 }
 
 }  // namespace maam

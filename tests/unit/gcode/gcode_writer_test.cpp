@@ -439,8 +439,7 @@ TEST(GcodeWriter, LinuxcncWritesTheExtruderAsAnAbsoluteAxis) {
   std::vector<double> amounts;  // the generic file's relative E, line by line
   for (const GLine& g : read_lines(g_text))
     if (g.words.count('E')) amounts.push_back(g.words.at('E'));
-  std::vector<double> steps;  // the LinuxCNC file's A, as steps from the previous position
-  double position = 0.0;
+  std::vector<double> positions;  // the LinuxCNC file's A, line by line
   std::size_t comment_lines = 0;
   for (const GLine& g : read_lines(l_text)) {
     EXPECT_LE(g.text.size(), 252u) << g.text.substr(0, 40);
@@ -448,19 +447,26 @@ TEST(GcodeWriter, LinuxcncWritesTheExtruderAsAnAbsoluteAxis) {
     EXPECT_NE(g.command, "M83");
     EXPECT_NE(g.command, "M82");
     if (g.text.starts_with("; ")) ++comment_lines;
-    if (!g.words.count('A')) continue;
-    steps.push_back(g.words.at('A') - position);
-    position = g.words.at('A');
+    if (g.words.count('A')) positions.push_back(g.words.at('A'));
   }
   EXPECT_EQ(comment_lines, 4u);  // the 600 characters take three lines
   ASSERT_GT(amounts.size(), 400u);
-  ASSERT_EQ(steps.size(), amounts.size());
-  for (std::size_t i = 0; i < steps.size(); ++i) EXPECT_NEAR(steps[i], amounts[i], 1e-9) << i;
+  // Every extruder position is where the generic file's E has summed to by then (the LinuxCNC file
+  // may join segments into one line, never split or reorder them), and both end at the same total.
+  std::size_t k = 0;
+  double sum = 0.0;
+  for (double p : positions) {
+    while (k < amounts.size() && std::abs(sum - p) > 1e-9) sum += amounts[k++];
+    EXPECT_NEAR(sum, p, 1e-9) << "extruder position " << p << " is no sum of the generic file's E";
+  }
+  while (k < amounts.size()) sum += amounts[k++];
+  ASSERT_FALSE(positions.empty());
+  EXPECT_NEAR(positions.back(), sum, 1e-9);
   std::istringstream g_in(g_text), l_in(l_text);
   const ExecutionStats g_run = execute_gcode(g_in, generic), l_run = execute_gcode(l_in, lcnc);
-  EXPECT_EQ(l_run.extruding_segments, g_run.extruding_segments);
+  EXPECT_LE(l_run.extruding_segments, g_run.extruding_segments);
   EXPECT_NEAR(l_run.filament_mm, g_run.filament_mm, 1e-6);
-  EXPECT_NEAR(l_run.print_time_s, g_run.print_time_s, 1e-9);
+  EXPECT_NEAR(l_run.print_time_s, g_run.print_time_s, 1e-6 * g_run.print_time_s);
   EXPECT_GT(l_run.filament_mm, 10.0);
 }
 

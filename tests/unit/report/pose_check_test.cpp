@@ -1,4 +1,5 @@
 // The report's pose check must catch a writer or profile mistake, not only pass on correct output.
+#include "maam/gcode/line_interpolation.hpp"
 #include "maam/report/pose_check.hpp"
 
 #include <gtest/gtest.h>
@@ -38,9 +39,14 @@ TEST(PoseCheck, WrittenPlanIsWithinLimitsOnEveryDialect) {
     const Written w = plan_dome(machine);
     const PoseCheck c = check_written_poses(w.gcode, w.trajectory, w.profile);
     EXPECT_GT(c.waypoints, 1000u) << machine;
-    EXPECT_EQ(c.matched, c.waypoints) << machine;
+    // LinuxCNC: waypoints inside a joined line lie on it within its tolerances; the rest are reached.
+    EXPECT_EQ(c.matched + c.on_joined_lines, c.waypoints) << machine << ": " << c.matched << " reached, "
+                                                          << c.on_joined_lines << " on joined lines";
+    EXPECT_EQ(c.on_joined_lines > 0, std::string(machine).find("linuxcnc") != std::string::npos) << machine;
     EXPECT_LT(c.max_position_error_mm, 0.002) << machine;
     EXPECT_LT(c.max_orientation_error_deg, 0.01) << machine;
+    EXPECT_LE(c.max_joined_position_error_mm, kJoinedLineToleranceMm) << machine;
+    EXPECT_LE(c.max_joined_orientation_error_deg, kJoinedLineToleranceDeg) << machine;
   }
 }
 

@@ -30,6 +30,7 @@ struct MoveEnd {
   Vec3 tip_mm = Vec3::Zero();             //!< part frame
   Vec3 axis = Vec3::UnitZ();              //!< nozzle axis, part frame
   int tool = 0;
+  AxisConfig axes;                        //!< the machine axes there
 };
 
 //! One line that moved an axis (the extruder's included where it is an axis of the controller),

@@ -19,6 +19,10 @@ struct WriteStats {
   std::size_t tool_changes = 0;
   double planned_time_s = 0.0;            //!< sum of planned segment times, travels included
   double filament_mm = 0.0;               //!< total filament length pushed
+  //! LinuxCNC: segments written as part of a longer line (the controller stops at the end of
+  //! every line that turns a rotary axis); every waypoint inside stays within the joined-line
+  //! tolerances of line_interpolation.hpp.
+  std::size_t merged_segments = 0;
 };
 
 //! Filament length [mm] for the bead between two waypoints: the paper's volume

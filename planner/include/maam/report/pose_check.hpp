@@ -18,11 +18,16 @@ struct PoseCheck {
   double max_orientation_error_deg = 0.0; //!< over matched points, against the planned orientation
   std::size_t worst_position_point = 0;   //!< index in trajectory order
   std::size_t worst_orientation_point = 0;
+  //! Points inside a line the writer joined (LinuxCNC): no move ends at them; they lie on the line.
+  std::size_t on_joined_lines = 0;
+  double max_joined_position_error_mm = 0.0;
+  double max_joined_orientation_error_deg = 0.0;
 };
 
 //! Re-reads `gcode` as the profile's firmware and walks the trajectory in order, matching each
-//! point to the first later move (same tool) whose tip lies within `match_radius_mm`; points
-//! without such a move count as unmatched.
+//! point to the first later move (same tool) whose tip lies within `match_radius_mm`, or, failing
+//! that, to the line of the next move when it passes the point within the joined-line tolerances;
+//! points without either count as unmatched.
 PoseCheck check_written_poses(std::string_view gcode, const MachineTrajectory& trajectory,
                               const MachineProfile& profile, double match_radius_mm = 0.01);
 
