@@ -257,16 +257,21 @@ class Executor {
       ++stats_.extruding_segments;
       stats_.extruding_time_s += t;
       stats_.filament_mm += de;
-      if (v < profile_.tip_speed_min_mm_s * (1.0 - kBandTolerance)) ++stats_.below_band;
-      if (v > profile_.tip_speed_max_mm_s * (1.0 + kBandTolerance)) ++stats_.above_band;
+      const bool below = v < profile_.tip_speed_min_mm_s * (1.0 - kBandTolerance);
+      const bool above = v > profile_.tip_speed_max_mm_s * (1.0 + kBandTolerance);
+      stats_.below_band += below;
+      stats_.above_band += above;
       if (length_mm / t_accel < profile_.tip_speed_min_mm_s * (1.0 - kBandTolerance)) ++stats_.below_band_accel;
       if (options_.keep_segments) {
         ExecutedSegment seg;
         seg.from_mm = tip_;
         seg.to_mm = tip_to;
         seg.axis_to = chain_.orientation(to.rotary_rad);
+        seg.axes_to = to;
         seg.time_s = t;
         seg.tip_speed_mm_s = v;
+        seg.below_band = below;
+        seg.above_band = above;
         seg.filament_mm = de;
         seg.tool = tool_;
         seg.line = line;

@@ -18,8 +18,11 @@ struct ExecutedSegment {
   Vec3 from_mm = Vec3::Zero();            //!< tip in the part frame at the start
   Vec3 to_mm = Vec3::Zero();              //!< tip in the part frame at the end
   Vec3 axis_to = Vec3::UnitZ();           //!< nozzle axis in the part frame at the end
+  AxisConfig axes_to;                     //!< machine axes at the end, as written
   double time_s = 0.0;                    //!< firmware time without acceleration
   double tip_speed_mm_s = 0.0;            //!< |to - from| / time_s
+  bool below_band = false;                //!< counted in ExecutionStats::below_band
+  bool above_band = false;                //!< counted in ExecutionStats::above_band
   double filament_mm = 0.0;
   int tool = 0;
   std::size_t line = 0;                   //!< 1-based line of the move
