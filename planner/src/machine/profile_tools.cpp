@@ -185,6 +185,7 @@ struct Scene {
   std::vector<AxisLine> axis_lines;
   Vec3 tip = Vec3::Zero();
   Eigen::Isometry3d part = Eigen::Isometry3d::Identity();  //!< part frame to machine frame
+  const std::vector<std::vector<Vec3>>* part_polylines = nullptr;  //!< part frame
 };
 
 //! Rotary axis lines where the chain puts them: a table axis moves with the table axes before it,
@@ -228,6 +229,18 @@ std::vector<Shape> visible_faces(const Scene& scene, const View& view) {
 
 constexpr double kPanel = 420.0, kMargin = 30.0;
 
+//! Text as SVG character data.
+std::string xml_text(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
 //! Panel `v` of the picture: the faces, the rotary axes, the part frame's axes and the tip.
 void draw_view(std::string& svg, const Scene& scene, const View& view, int v) {
   const std::vector<Shape> shapes = visible_faces(scene, view);
@@ -241,6 +254,9 @@ void draw_view(std::string& svg, const Scene& scene, const View& view, int v) {
   for (const Shape& s : shapes) for (const Vec3& c : s.corners) grow(c);
   for (const AxisLine& a : scene.axis_lines) { grow(a.a); grow(a.b); }
   grow(scene.tip);
+  if (scene.part_polylines)
+    for (const auto& line : *scene.part_polylines)
+      for (const Vec3& p : line) grow(scene.part * p);
   const double scale = (kPanel - 2 * kMargin) / std::max({max_r - min_r, max_u - min_u, 1.0});
   const double x0 = v * kPanel + kMargin, y0 = kPanel - kMargin;
   auto px = [&](const Vec3& p) {
@@ -257,6 +273,19 @@ void draw_view(std::string& svg, const Scene& scene, const View& view, int v) {
     svg += fmt::format("\" fill=\"{}\"/>\n", s.fill);
   }
   svg += "</g>\n";
+  if (scene.part_polylines) {
+    // The print rides with the part: drawn over the faces, so it shows wherever the head is.
+    std::string d;
+    for (const auto& line : *scene.part_polylines)
+      for (std::size_t k = 0; k < line.size(); ++k) {
+        const auto [x, y] = px(scene.part * line[k]);
+        d += fmt::format("{}{:.1f} {:.1f}", k == 0 ? "M" : "L", x, y);
+      }
+    if (!d.empty())
+      svg += fmt::format("<path class=\"part\" d=\"{}\" fill=\"none\" stroke=\"#1f5fbf\" stroke-width=\"0.6\" "
+                         "stroke-opacity=\"0.8\"/>\n",
+                         d);
+  }
   for (const AxisLine& a : scene.axis_lines) {
     const auto [xa, ya] = px(a.a);
     const auto [xb, yb] = px(a.b);
@@ -279,7 +308,7 @@ void draw_view(std::string& svg, const Scene& scene, const View& view, int v) {
 
 }  // namespace
 
-std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
+std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q, const MachinePictureOptions& options) {
   const KinematicChain chain = m.chain();
   // The platform mesh is given at the zero pose: the table axes carry it.
   const Eigen::Isometry3d table = chain.part_to_machine(q.rotary_rad) * Eigen::Translation3d(-m.part_origin_mm);
@@ -296,16 +325,20 @@ std::string render_profile_svg(const MachineProfile& m, const AxisConfig& q) {
   scene.axis_lines = rotary_axis_lines(m, q);
   scene.tip = head * (m.tools.empty() ? Vec3::Zero() : m.tools[0].offset_mm);
   scene.part = chain.part_to_machine(q.rotary_rad);
+  if (!options.part_polylines_mm.empty()) scene.part_polylines = &options.part_polylines_mm;
 
   std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
+      "<svg{} xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
       "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
-      2 * kPanel, kPanel + 40, 2 * kPanel, kPanel + 40);
-  std::string pose_text;
-  for (int i = 0; i < 3; ++i) pose_text += fmt::format("{}={:g} ", m.linear[i].letter, q.linear_mm[i]);
-  for (int i = 0; i < 2; ++i) pose_text += fmt::format("{}={:g} ", m.rotary[i].letter, rad_to_deg(q.rotary_rad[i]));
-  svg += fmt::format("<text x=\"10\" y=\"{:.0f}\">{} - {} - pose {}(mm, deg)</text>\n", kPanel + 30, m.name,
-                     m.configuration, pose_text);
+      options.id.empty() ? std::string() : " id=\"" + options.id + "\"", 2 * kPanel, kPanel + 40, 2 * kPanel, kPanel + 40);
+  std::string caption = options.caption;
+  if (caption.empty()) {
+    std::string pose_text;
+    for (int i = 0; i < 3; ++i) pose_text += fmt::format("{}={:g} ", m.linear[i].letter, q.linear_mm[i]);
+    for (int i = 0; i < 2; ++i) pose_text += fmt::format("{}={:g} ", m.rotary[i].letter, rad_to_deg(q.rotary_rad[i]));
+    caption = fmt::format("{} - {} - pose {}(mm, deg)", m.name, m.configuration, pose_text);
+  }
+  svg += fmt::format("<text x=\"10\" y=\"{:.0f}\">{}</text>\n", kPanel + 30, xml_text(caption));
   const View views[] = {{"front (looking along +Y)", 0, 2, -Vec3::UnitY()}, {"side (looking along -X)", 1, 2, Vec3::UnitX()}};
   for (int v = 0; v < 2; ++v) draw_view(svg, scene, views[v], v);
   svg += "</svg>\n";
