@@ -58,7 +58,7 @@ void MultiAxisLayerConverter::operator()(const wire_type& layer, double default_
       const Vec3 p(w.x_mm(), w.y_mm(), w.z_mm());
       const Vec3 n(w.nx(), w.ny(), w.nz());
       if (!p.allFinite() || !n.allFinite() || !(n.norm() > 1e-12)) {
-        job.skipped.push_back({out.name, 0, 0, "zero-length or non-finite position or normal"});
+        job.skipped.push_back({out.name, 0, 0, "zero-length or non-finite position or normal", std::nullopt});
         continue;
       }
       Waypoint q;

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   maam::PipelineOptions options;
   std::filesystem::path output;
   std::filesystem::path report;
+  std::filesystem::path report_html;
   bool no_collision = false;
   bool no_compare = false;
   std::string up_axis = "z";
@@ -77,6 +78,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--output", output, "G-code file to write")->required();
   app.add_option("--report", report, "plan report (JSON) to write");
+  app.add_option("--report-html", report_html,
+                 "plan report as one self-contained HTML page (summary, tip speed, rotary axes, toolpaths, machine)");
   app.add_flag("--baseline", options.baseline_output, "write the comparison strategy instead of the plan");
   app.add_flag("--no-collision", no_collision, "plan without collision checking (the report says so)");
   app.add_flag("--skip-unavoidable-collisions", options.skip_unavoidable_collisions,
@@ -111,6 +114,9 @@ int main(int argc, char** argv) {
   try {
     if (!report.empty() && report == output)
       throw maam::InputError("--report", "names the same file as --output; give the report its own file");
+    if (!report_html.empty() && (report_html == output || report_html == report))
+      throw maam::InputError("--report-html", "names the same file as --output or --report; give the page its own file");
+    options.report_html = !report_html.empty();
     ProgressLine progress(!quiet && isatty(fileno(stderr)));
     options.progress = [&progress](const char* stage, double share) { progress(stage, share); };
     const maam::PipelineResult result = maam::run_pipeline(options);
@@ -118,6 +124,7 @@ int main(int argc, char** argv) {
     for (const std::string& w : result.warnings) std::fprintf(stderr, "maam-plan: warning: %s\n", w.c_str());
     write_file(output, result.gcode, "G-code");
     if (!report.empty()) write_file(report, result.report_json, "report");
+    if (!report_html.empty()) write_file(report_html, result.report_html, "HTML report");
     std::fprintf(stderr, "maam-plan: %zu waypoints read, %zu printed, %zu breaks, %.3f%% of %zu extruding segments outside the tip-speed band\n",
                  result.waypoints_read, result.summary.waypoints_planned, result.summary.breaks.size(),
                  100.0 * result.executed.out_of_band_share(), result.executed.extruding_segments);

@@ -22,6 +22,9 @@
 #include "maam/version.hpp"
 #include "parallel_checkers.hpp"
 #include "report/collision_report.hpp"
+#include "report/execution_report.hpp"
+#include "report/plan_page.hpp"
+#include "report/singular_report.hpp"
 #include "report/pose_check_report.hpp"
 
 namespace maam {
@@ -51,7 +54,8 @@ std::optional<double> drop_below_platform(PrintJob& job, double top_z_mm) {
         job.skipped.push_back({layer.source.string(), w.source_line, w.id,
                                fmt::format("below the platform top (z {:.3f} mm < {:.3f} mm): the nozzle would be "
                                            "inside the platform",
-                                           w.position_mm.z(), top_z_mm)});
+                                           w.position_mm.z(), top_z_mm),
+                               w.position_mm});
         if (!piece.waypoints.empty()) kept.push_back(std::move(piece)), piece = {};
       }
       if (!piece.waypoints.empty()) kept.push_back(std::move(piece));
@@ -79,9 +83,10 @@ void report_progress(const Progress& progress, const char* stage, double share) 
   if (progress) progress(stage, share);
 }
 
+//! `keep_segments`: the re-read keeps every extruding segment, for the HTML report's figures.
 StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile,
                                  const PlannerSettings& settings, const std::vector<std::string>& header,
-                                 const Progress& progress = {}) {
+                                 bool keep_segments, const Progress& progress = {}) {
   StrategyOutput out;
   auto t = Clock::now();
   out.plan = plan(job, profile, settings);
@@ -100,25 +105,11 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   t = Clock::now();
   ViewSource source(out.gcode);
   std::istream in(&source);
-  out.executed = execute_gcode(in, profile);
+  ExecutionOptions keep;
+  keep.keep_segments = keep_segments;
+  out.executed = execute_gcode(in, profile, keep);
   out.verify_s = seconds_since(t);
   return out;
-}
-
-json execution_json(const ExecutionStats& e, const MachineProfile& profile) {
-  return json{{"extruding_segments", e.extruding_segments},
-              {"below_band", e.below_band},
-              {"above_band", e.above_band},
-              {"out_of_band_share", e.out_of_band_share()},
-              {"band_mm_s", {profile.tip_speed_min_mm_s, profile.tip_speed_max_mm_s}},
-              {"print_time_s", e.print_time_s},
-              {"extruding_time_s", e.extruding_time_s},
-              {"with_acceleration",
-               {{"note", "every move from rest to rest: an upper bound on what accelerations cost"},
-                {"print_time_s", e.print_time_accel_s},
-                {"below_band", e.below_band_accel}}},
-              {"filament_mm", e.filament_mm},
-              {"lines", e.lines}};
 }
 
 //! The machine profile the options name, read once.
@@ -220,10 +211,10 @@ StrategyOutputs plan_strategies(const PipelineOptions& options, const PrintJob& 
   // The comparison runs beside the main plan; both only read the job.
   std::future<StrategyOutput> other;
   if (options.compare_baseline)
-    other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header); });
+    other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header, options.report_html); });
   StrategyOutputs out;
   report_progress(options.progress, "planning", 0.0);
-  out.main = plan_write_verify(job, profile, main_settings, header, options.progress);
+  out.main = plan_write_verify(job, profile, main_settings, header, options.report_html, options.progress);
   // The pose check re-reads the written G-code once more; it runs while the comparison finishes.
   auto pose_check = std::async(policy, [&] {
     nlohmann::ordered_json part;
@@ -243,10 +234,14 @@ struct StageTimes {
 //! Accounting: every waypoint read is printed or listed with its reason.
 json waypoints_json(const PrintJob& job, const PlanSummary& summary) {
   json not_printed = json::array();
+  auto with_position = [](json entry, const SkippedWaypoint& s) {
+    if (s.position_mm) entry["position_mm"] = {s.position_mm->x(), s.position_mm->y(), s.position_mm->z()};
+    return entry;
+  };
   for (const SkippedWaypoint& s : job.skipped)
-    not_printed.push_back({{"file", s.file}, {"line", s.line}, {"reason", s.reason}});
+    not_printed.push_back(with_position({{"file", s.file}, {"line", s.line}, {"reason", s.reason}}, s));
   for (const SkippedWaypoint& s : summary.not_printed)
-    not_printed.push_back({{"id", s.id}, {"line", s.line}, {"reason", s.reason}});
+    not_printed.push_back(with_position({{"id", s.id}, {"line", s.line}, {"reason", s.reason}}, s));
   return {{"read", job.waypoints_read},
           {"kept", job.waypoint_count()},
           {"printed", summary.waypoints_planned},
@@ -255,21 +250,9 @@ json waypoints_json(const PrintJob& job, const PlanSummary& summary) {
           {"not_printed_list", not_printed}};
 }
 
-json singular_json(const PrintJob& job, const PlanSummary& summary) {
-  json runs_by_kind = json::object();
-  for (auto kind : {SingularRunKind::start, SingularRunKind::end, SingularRunKind::whole_toolpath,
-                    SingularRunKind::minor_arc, SingularRunKind::flip})
-    runs_by_kind[to_string(kind)] = 0;
-  for (const SingularRunRecord& r : summary.singular_runs)
-    runs_by_kind[to_string(r.kind)] = runs_by_kind[to_string(r.kind)].get<int>() + 1;
-  json runs = json::array();  // compact rows: [layer, first waypoint id, last waypoint id, kind]
-  for (const SingularRunRecord& r : summary.singular_runs)
-    runs.push_back({job.layers[r.layer].name, r.first_id, r.last_id, to_string(r.kind)});
-  return {{"waypoints", summary.singular_waypoints},
-          {"runs", summary.singular_runs.size()},
-          {"by_kind", runs_by_kind},
-          {"list_columns", {"layer", "first_id", "last_id", "kind"}},
-          {"list", runs}};
+json singular_section(const PrintJob& job, const PlanSummary& summary) {
+  return singular_json(summary.singular_waypoints, summary.singular_runs,
+                       [&](std::size_t layer) { return json(job.layers[layer].name); }, "first_id", "last_id");
 }
 
 json breaks_json(const PrintJob& job, const PlanSummary& summary) {
@@ -294,11 +277,14 @@ json collision_section(const PipelineOptions& options, const PrintJob& job, cons
   for (const CollisionRecord& u : summary.collision.unavoidable)
     unavoidable.push_back({{"layer", job.layers[u.layer].name}, {"waypoint_id", u.waypoint_id},
                            {"penetration_mm", u.penetration_mm}, {"skipped", u.skipped}});
+  json needing_variants = json::array();
+  for (const WaypointPlace& w : summary.collision.needing_variants)
+    needing_variants.push_back({{"layer", job.layers[w.layer].name}, {"waypoint_id", w.waypoint_id}});
   const CollisionModel& model = *collision->model;
   const CollisionModelFacts facts{model.head().hull.vertices.size(), profile.tip_clearance_mm,
                                   model.head().bounding_radius_mm,   model.beads().size(),
                                   model.platform().size(),           model.settings().sweep_inflation_mm};
-  return collision_json(collision->stats(), summary.collision, facts, std::move(unavoidable),
+  return collision_json(collision->stats(), summary.collision, facts, std::move(unavoidable), std::move(needing_variants),
                         "the comparison strategy is planned without collision checking");
 }
 
@@ -342,6 +328,7 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
   const PlanSummary& summary = main_out.plan.summary;
   json report;
   report["program"] = {{"name", "maam-plan"}, {"version", version()}};
+  if (!options.command_line.empty()) report["program"]["command_line"] = options.command_line;
   report["input"] = {{"folder", options.input.string()},
                      {"up_axis", options.up_axis == UpAxis::y ? "y" : "z"},
                      {"layers", job.layers.size()},
@@ -356,7 +343,7 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
   report["warnings"] = warnings;
   report["toolpaths"] = summary.toolpaths;
   report["thickness"] = thickness_json(thickness, profile);
-  report["singular"] = singular_json(job, summary);
+  report["singular"] = singular_section(job, summary);
   report["breaks"] = breaks_json(job, summary);
   report["gcode"] = gcode_json(main_out);
   report["executed"] = execution_json(main_out.executed, profile);
@@ -377,6 +364,23 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
                          {"total", seconds_since(t_start)}};
   report["pose_check"] = outputs.pose_check["pose_check"];  // the written poses against the plan (FK)
   return report;
+}
+
+//! The HTML report from the report as written and the segments its counts came from.
+std::string report_page(const json& report, const MachineProfile& profile, StrategyOutputs& outputs, bool baseline_written) {
+  StrategyOutput* planned = &outputs.main;
+  StrategyOutput* base = outputs.other ? &*outputs.other : nullptr;
+  if (baseline_written) std::swap(planned, base);
+  if (!planned) std::swap(planned, base);  // the baseline written alone: the page's one strategy
+  PlanPageInput page;
+  page.report = &report;
+  page.profile = &profile;
+  if (planned) {
+    page.planned.segments = std::move(planned->executed.segments);
+    page.planned.ends = trajectory_ends(planned->plan.trajectory);
+  }
+  if (base) page.baseline = PrintTrace{std::move(base->executed.segments), {}};
+  return plan_page_html(page);
 }
 
 }  // namespace
@@ -454,8 +458,9 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   result.waypoints_read = job.waypoints_read;
   result.warnings = warnings;
   if (outputs.other) result.baseline = (options.baseline_output ? outputs.main : *outputs.other).executed;
-  result.report_json =
-      build_report(options, machine, settings, job, warnings, thickness, collision, outputs, times, t_start).dump(2);
+  const json report = build_report(options, machine, settings, job, warnings, thickness, collision, outputs, times, t_start);
+  result.report_json = report.dump(2);
+  if (options.report_html) result.report_html = report_page(report, profile, outputs, options.baseline_output);
   result.gcode = std::move(outputs.main.gcode);
   result.executed = outputs.main.executed;
   result.summary = outputs.main.plan.summary;

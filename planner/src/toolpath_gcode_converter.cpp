@@ -374,6 +374,8 @@ void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const P
   for (const BreakRecord& b : plan_result.summary.breaks)
     report_.break_list.push_back({layer, line_of(b.waypoint_id), b.tip_speed_mm_s});
   report_.singular_waypoints += plan_result.summary.singular_waypoints;
+  for (const SingularRunRecord& r : plan_result.summary.singular_runs)
+    report_.singular_runs.push_back({layer, line_of(r.first_id), line_of(r.last_id), r.kind});
   if (!collision_checker_) return;
   for (const FastCollisionChecker& s : siblings) sibling_stats_ += s.stats();
   report_.collision_stats = collision_checker_->stats();
@@ -382,6 +384,7 @@ void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const P
   CollisionSummary& r = report_.collision_summary;
   r.enabled = true;
   r.waypoints_colliding += c.waypoints_colliding;
+  for (const WaypointPlace& v : c.needing_variants) r.needing_variants.push_back({layer, line_of(v.waypoint_id)});
   r.waypoints_freed += c.waypoints_freed;
   r.variants_drawn += c.variants_drawn;
   r.variant_rounds += c.variant_rounds;
@@ -544,6 +547,7 @@ void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine
     const std::string why =
         bad != kNone && !unit_plan.unreachable[bad].empty() ? unit_plan.unreachable[bad] : "waypoint not reachable";
     note(out, l.line, fmt::format("segment not printed: {}", why));
+    report_.not_printed.push_back({std::string(), std::uint32_t(l.line), 0, why, l.to_mm});
     // The host's absolute E went on without this segment: the firmware's E follows it (an
     // extruder axis is written from our own count and needs nothing).
     if (!l.relative_e && !profile_.extruder_is_axis()) out += "G92 E" + e_word(l.e_absolute_mm) + "\n";
@@ -559,6 +563,7 @@ void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine
   const double t = segment_time_s(cur.axes, to.axes, length, v, profile_);
   write_move(out, "G1", to, e_out(l.e_text, l.e_amount_mm), t);
   ++report_.printed_segments;
+  if (keep_printed_ends_) report_.printed_ends.push_back({l.line, to.tip_mm});
   if (configs[b].size() > 1) {
     // A break: the tip stops here, retracts, lifts, turns and comes back to the same point.
     const double r = profile_.travel.retract_mm;

@@ -2,6 +2,8 @@
 // one chunk through the converter the plugin runs, then the report.
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -10,8 +12,125 @@
 #include "maam/pipeline.hpp"
 #include "maam/version.hpp"
 #include "report/collision_report.hpp"
+#include "report/execution_report.hpp"
+#include "report/plan_page.hpp"
+#include "report/singular_report.hpp"
 
 namespace maam {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+//! One strategy's run of the converter over the whole file, and its output re-read.
+struct Conversion {
+  ToolpathGcodeRun run;                   //!< report_json not yet filled
+  ExecutionStats executed;                //!< with the extruding segments kept
+  std::optional<std::string> reread_error;
+};
+
+Conversion convert(const std::string& text, const MachineProfile& profile, const PlannerSettings& settings,
+                   std::optional<CollisionMeshes> collision, const std::function<void(double share)>& progress,
+                   const HostSettings& host, bool keep_printed_ends) {
+  ToolpathGcodeConverter converter(profile, settings, std::move(collision), host);
+  converter.keep_printed_ends(keep_printed_ends);
+  if (progress && !text.empty())
+    converter.set_progress([&](std::size_t done) { progress(double(done) / double(text.size())); });
+  Conversion c;
+  c.run.gcode = converter.convert(text);
+  c.run.report = converter.report();
+  try {
+    std::istringstream in(c.run.gcode);
+    ExecutionOptions keep;
+    keep.keep_segments = true;
+    c.executed = execute_gcode(in, profile, keep);
+  } catch (const InputError& e) {
+    // pass-through lines the re-reader does not model (G91 end code): the report says so
+    c.reread_error = e.what();
+  }
+  return c;
+}
+
+json executed_json(const Conversion& c, const MachineProfile& profile) {
+  if (c.reread_error) return {{"error", "the output cannot be re-read: " + *c.reread_error}};
+  json executed = execution_json(c.executed, profile);
+  const std::vector<ExecutedSegment>& segments = c.executed.segments;
+  if (!segments.empty()) {
+    // Where the material went, in the part frame: shows the host's coordinates were placed.
+    Vec3 lo = segments.front().to_mm, hi = lo;
+    for (const ExecutedSegment& g : segments) {
+      lo = lo.cwiseMin(g.from_mm).cwiseMin(g.to_mm);
+      hi = hi.cwiseMax(g.from_mm).cwiseMax(g.to_mm);
+    }
+    executed["extruded_extent_mm"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
+    executed["lowest_above_platform_mm"] = lo.z() - profile.platform_top_part_z_mm();
+  }
+  return executed;
+}
+
+json report_of(const Conversion& c, const MachineProfile& profile, const PlannerSettings& settings,
+               const std::string& source_name, const HostSettings& host, const std::string& command_line) {
+  const ConverterReport& r = c.run.report;
+  json notes = json::array();
+  for (const ConverterNote& n : r.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
+  json report;
+  report["program"] = {{"name", "maam-plan"}, {"version", version()}};
+  if (!command_line.empty()) report["program"]["command_line"] = command_line;
+  report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", r.lines}};
+  if (!host.empty()) {
+    const Vec3 o = host_offset_mm(host, profile);
+    report["input"]["host"] = {{"settings", describe_host_settings(host, profile)},
+                               {"part_offset_mm", {o.x(), o.y(), o.z()}}};
+  }
+  report["machine"] = {{"name", profile.name}, {"dialect", to_string(profile.dialect)}};
+  report["settings"] = {{"strategy", settings.strategy == Strategy::baseline ? "baseline" : "singularity_aware"},
+                        {"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
+                        {"target_speed_mm_s", settings.target_speed_mm_s}};
+  // Places are input lines; layers the ';LAYER:' numbers.
+  if (r.collision) {
+    json unavoidable = json::array();
+    for (const CollisionRecord& u : r.collision_summary.unavoidable)
+      unavoidable.push_back({{"layer", u.layer}, {"line", u.waypoint_id}, {"penetration_mm", u.penetration_mm},
+                             {"skipped", u.skipped}});
+    json needing_variants = json::array();
+    for (const WaypointPlace& w : r.collision_summary.needing_variants)
+      needing_variants.push_back({{"layer", w.layer}, {"line", w.waypoint_id}});
+    const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
+                                    r.beads, r.platform_triangles, r.sweep_inflation_mm};
+    report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),
+                                         std::move(needing_variants),
+                                         "each unit is checked against the platform and every bead printed before it");
+  } else {
+    report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
+  }
+  report["units"] = r.units;
+  report["toolpaths"] = r.toolpaths;
+  report["waypoints"] = r.waypoints;
+  report["segments"] = {{"printed", r.printed_segments}, {"not_printed", r.skipped_segments}};
+  json not_printed = json::array();
+  for (const SkippedWaypoint& s : r.not_printed) {
+    json e = {{"line", s.line}, {"reason", s.reason}};
+    if (s.position_mm) e["position_mm"] = {s.position_mm->x(), s.position_mm->y(), s.position_mm->z()};
+    not_printed.push_back(std::move(e));
+  }
+  report["not_printed_list"] = std::move(not_printed);
+  report["breaks"] = r.breaks;
+  json breaks = json::array();
+  for (const BreakRecord& b : r.break_list)
+    breaks.push_back({{"layer", b.layer}, {"line", b.waypoint_id}, {"tip_speed_mm_s", b.tip_speed_mm_s}});
+  report["break_list"] = std::move(breaks);
+  report["singular_waypoints"] = r.singular_waypoints;
+  report["singular"] = singular_json(r.singular_waypoints, r.singular_runs,
+                                     [](std::size_t layer) { return json(layer); }, "first_line", "last_line");
+  report["travels"] = r.travels;
+  report["notes"] = notes;
+  report["executed"] = executed_json(c, profile);
+  report["planned_print_time_s"] = r.planned_time_s;
+  if (r.host_estimate_s) report["host_estimate_s"] = *r.host_estimate_s;
+  report["timings_s"] = {{"collision_setup", r.collision_setup_s}, {"plan", r.plan_s}};
+  return report;
+}
+
+}  // namespace
 
 PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
   const std::filesystem::path profile_file = resolve_machine_profile(options.machine);
@@ -35,23 +154,44 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
     host = read_host_settings(load_host_settings_file(options.host_settings));
     for (const std::string& p : host.problems) throw InputError(options.host_settings.string(), p);
   }
-  ToolpathGcodeRun run =
-      convert_toolpath_gcode_file(text, profile, settings, options.input.string(), std::move(meshes), share, host);
+  Conversion main = convert(text, profile, settings, std::move(meshes), share, host, options.report_html);
   if (options.progress) options.progress("checking", 0.0);
-  PipelineResult result;
-  result.gcode = std::move(run.gcode);
-  result.report_json = std::move(run.report_json);
-  result.waypoints_read = run.report.waypoints;
-  result.summary.toolpaths = run.report.toolpaths;
-  result.summary.waypoints_planned = run.report.waypoints;
-  result.summary.breaks = run.report.break_list;
-  result.summary.collision = run.report.collision_summary;
-  std::istringstream again(result.gcode);
-  try {
-    result.executed = execute_gcode(again, profile);
-  } catch (const InputError&) {
-    // pass-through lines the re-reader does not model (G91 end code): the report says so
+  // The comparison strategy, as for a waypoint folder: planned without collision checking.
+  std::optional<Conversion> other;
+  if (options.compare_baseline) {
+    PlannerSettings other_settings = planner_settings(options, profile);
+    other_settings.strategy = options.baseline_output ? Strategy::singularity_aware : Strategy::baseline;
+    other = convert(text, profile, other_settings, std::nullopt, {}, host, options.report_html && options.baseline_output);
   }
+  json report = report_of(main, profile, settings, options.input.string(), host, options.command_line);
+  Conversion* planned = &main;
+  Conversion* base = other ? &*other : nullptr;
+  if (options.baseline_output) std::swap(planned, base);
+  if (!planned) std::swap(planned, base);  // the baseline written alone
+  if (other && !main.reread_error && !other->reread_error && base)
+    report["before_after"] = {{"baseline", execution_json(base->executed, profile)},
+                              {"planned", execution_json(planned->executed, profile)},
+                              {"baseline_breaks", base->run.report.breaks}};
+
+  PipelineResult result;
+  result.report_json = report.dump(2);
+  if (options.report_html) {
+    PlanPageInput page;
+    page.report = &report;
+    page.profile = &profile;
+    page.planned.segments = std::move(planned->executed.segments);
+    for (const PrintedEnd& e : planned->run.report.printed_ends) page.planned.ends.push_back({e.tip_mm, e.line});
+    if (base) page.baseline = PrintTrace{std::move(base->executed.segments), {}};
+    result.report_html = plan_page_html(page);
+  }
+  main.executed.segments.clear();
+  result.gcode = std::move(main.run.gcode);
+  result.waypoints_read = main.run.report.waypoints;
+  result.summary.toolpaths = main.run.report.toolpaths;
+  result.summary.waypoints_planned = main.run.report.waypoints;
+  result.summary.breaks = main.run.report.break_list;
+  result.summary.collision = main.run.report.collision_summary;
+  result.executed = std::move(main.executed);
   return result;
 }
 
@@ -60,78 +200,9 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
                                              std::optional<CollisionMeshes> collision,
                                              const std::function<void(double share)>& progress,
                                              const HostSettings& host) {
-  ToolpathGcodeConverter converter(profile, settings, std::move(collision), host);
-  if (progress && !text.empty())
-    converter.set_progress([&](std::size_t done) { progress(double(done) / double(text.size())); });
-  ToolpathGcodeRun run;
-  run.gcode = converter.convert(text);
-  run.report = converter.report();
-  using json = nlohmann::ordered_json;
-  json notes = json::array();
-  for (const ConverterNote& n : run.report.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
-  json executed;
-  try {
-    std::istringstream in(run.gcode);
-    ExecutionOptions keep;
-    keep.keep_segments = true;
-    const ExecutionStats e = execute_gcode(in, profile, keep);
-    executed = {{"extruding_segments", e.extruding_segments},
-                {"below_band", e.below_band},
-                {"above_band", e.above_band},
-                {"out_of_band_share", e.out_of_band_share()},
-                {"print_time_s", e.print_time_s},
-                {"filament_mm", e.filament_mm}};
-    if (!e.segments.empty()) {
-      // Where the material went, in the part frame: shows the host's coordinates were placed.
-      Vec3 lo = e.segments.front().to_mm, hi = lo;
-      for (const ExecutedSegment& g : e.segments) {
-        lo = lo.cwiseMin(g.from_mm).cwiseMin(g.to_mm);
-        hi = hi.cwiseMax(g.from_mm).cwiseMax(g.to_mm);
-      }
-      executed["extruded_extent_mm"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
-      executed["lowest_above_platform_mm"] = lo.z() - profile.platform_top_part_z_mm();
-    }
-  } catch (const InputError& e) {
-    executed = {{"error", std::string("the output cannot be re-read: ") + e.what()}};
-  }
-  json report;
-  report["program"] = {{"name", "maam-plan"}, {"version", version()}};
-  report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", run.report.lines}};
-  if (!host.empty()) {
-    const Vec3 o = host_offset_mm(host, profile);
-    report["input"]["host"] = {{"settings", describe_host_settings(host, profile)},
-                               {"part_offset_mm", {o.x(), o.y(), o.z()}}};
-  }
-  report["machine"] = {{"name", profile.name}, {"dialect", to_string(profile.dialect)}};
-  report["settings"] = {{"singular_angle_deg", std::round(rad_to_deg(settings.singular_angle_rad) * 1e9) / 1e9},
-                        {"target_speed_mm_s", settings.target_speed_mm_s}};
-  if (run.report.collision) {
-    const ConverterReport& r = run.report;
-    json unavoidable = json::array();
-    for (const CollisionRecord& u : r.collision_summary.unavoidable)
-      unavoidable.push_back({{"layer", u.layer}, {"line", u.waypoint_id}, {"penetration_mm", u.penetration_mm},
-                             {"skipped", u.skipped}});
-    const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
-                                    r.beads, r.platform_triangles, r.sweep_inflation_mm};
-    report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),
-                                         "each unit is checked against the platform and every bead printed before it");
-  } else {
-    report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
-  }
-  report["units"] = run.report.units;
-  report["toolpaths"] = run.report.toolpaths;
-  report["waypoints"] = run.report.waypoints;
-  report["segments"] = {{"printed", run.report.printed_segments}, {"not_printed", run.report.skipped_segments}};
-  report["breaks"] = run.report.breaks;
-  report["singular_waypoints"] = run.report.singular_waypoints;
-  report["travels"] = run.report.travels;
-  report["notes"] = notes;
-  report["executed"] = executed;
-  report["planned_print_time_s"] = run.report.planned_time_s;
-  if (run.report.host_estimate_s) report["host_estimate_s"] = *run.report.host_estimate_s;
-  report["timings_s"] = {{"collision_setup", run.report.collision_setup_s}, {"plan", run.report.plan_s}};
-  run.report_json = report.dump(2);
-  return run;
+  Conversion c = convert(text, profile, settings, std::move(collision), progress, host, false);
+  c.run.report_json = report_of(c, profile, settings, source_name, host, {}).dump(2);
+  return std::move(c.run);
 }
 
 std::map<std::string, std::string> load_host_settings_file(const std::filesystem::path& file) {

@@ -33,7 +33,10 @@ struct PipelineOptions {
   //! G-code input only: a JSON object of the host slicer's settings under Cura's names (the
   //! values the plugin receives), for the text's bed frame, filament and bead sizes.
   std::filesystem::path host_settings;
-  std::string command_line;               //!< echoed in the G-code header
+  std::string command_line;               //!< echoed in the G-code header and the report
+  //! Also build the HTML plan report (PipelineResult::report_html); the written G-code is then
+  //! re-read keeping its segments, for the figures.
+  bool report_html = false;
   //! Called on the calling thread as the run goes: the stage ("reading", "thickness", "collision
   //! set-up", "planning", "writing", "checking") and the share of it done, 0 to 1. For progress
   //! displays only: nothing else depends on it.
@@ -43,6 +46,7 @@ struct PipelineOptions {
 struct PipelineResult {
   std::string gcode;
   std::string report_json;
+  std::string report_html;                //!< when PipelineOptions::report_html
   ExecutionStats executed;                //!< the written G-code, re-read
   std::optional<ExecutionStats> baseline; //!< the comparison strategy, re-read
   PlanSummary summary;

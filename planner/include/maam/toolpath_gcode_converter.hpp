@@ -30,6 +30,12 @@ struct ConverterNote {
   std::string message;
 };
 
+//! Where a printed segment ends (part frame, as written) and the input line of its move.
+struct PrintedEnd {
+  std::size_t line = 0;
+  Vec3 tip_mm = Vec3::Zero();
+};
+
 struct ConverterReport {
   std::size_t lines = 0;
   std::size_t units = 0;                  //!< planning units (layers, or chunk remainders)
@@ -41,11 +47,17 @@ struct ConverterReport {
   std::vector<BreakRecord> break_list;    //!< layer: the ';LAYER:' number (0 before the first); id: input line
   std::size_t travels = 0;
   std::size_t singular_waypoints = 0;
+  std::vector<SingularRunRecord> singular_runs;  //!< layer: the ';LAYER:' number; ids: input lines of the ends
+  //! Extruding moves not printed: the input line, why, and the move's target (part frame).
+  std::vector<SkippedWaypoint> not_printed;
+  //! Every printed segment's end, in output order, when asked for (keep_printed_ends).
+  std::vector<PrintedEnd> printed_ends;
   std::vector<ConverterNote> notes;       //!< every place the output changed course, with why
   // Collision checking (all units together):
   bool collision = false;
   CollisionStats collision_stats;
-  CollisionSummary collision_summary;     //!< unavoidable: layer is the ';LAYER:' number, waypoint_id the input line
+  //! unavoidable and needing_variants: layer is the ';LAYER:' number, waypoint_id the input line.
+  CollisionSummary collision_summary;
   std::size_t beads = 0;                  //!< obstacles of the last unit's model (everything printed)
   std::size_t platform_triangles = 0;
   std::size_t head_hull_vertices = 0;
@@ -85,6 +97,8 @@ class ToolpathGcodeConverter {
   //! Called after each planning unit with the bytes of the current chunk converted so far; for
   //! progress displays only.
   void set_progress(std::function<void(std::size_t bytes_done)> progress) { progress_ = std::move(progress); }
+  //! Fill ConverterReport::printed_ends from now on (for the HTML report's figures).
+  void keep_printed_ends(bool keep) { keep_printed_ends_ = keep; }
   const MachineProfile& profile() const { return profile_; }
   //! The last ';LAYER:' number seen, -1 before the first.
   long layer() const { return layer_; }
@@ -174,6 +188,7 @@ class ToolpathGcodeConverter {
   bool vertical_note_done_ = false;
   bool relative_note_done_ = false;
   bool extrusion_mode_note_done_ = false;
+  bool keep_printed_ends_ = false;
   int tool_ = 0;
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ struct SkippedWaypoint {
   std::uint32_t line = 0;
   std::size_t id = 0;                     //!< print-order id when it had one, else 0
   std::string reason;
+  std::optional<Vec3> position_mm;        //!< part frame, when the line gave a usable one
 };
 
 struct PrintJob {

@@ -139,14 +139,13 @@ std::optional<std::string> to_waypoint(const LineFields& f, UpAxis up_axis, std:
     return std::string("column ") + std::to_string(f.bad_column + 1) + " (" + kColumnNames[f.bad_column] +
            ") is not finite ('" + std::string(f.bad_text) + "')";
   Vec3 position(f.v[0], f.v[1], f.v[2]);
+  if (up_axis == UpAxis::y) position = Vec3(position.x(), -position.z(), position.y());
+  out.position = position;  // a waypoint skipped for its normal still has a place to mark
   Vec3 normal(f.v[3], f.v[4], f.v[5]);
   const double length = normal.norm();
   if (!(length > 1e-12) || !std::isfinite(length)) return std::string("zero-length normal");
   normal /= length;
-  if (up_axis == UpAxis::y) {
-    position = Vec3(position.x(), -position.z(), position.y());
-    normal = Vec3(normal.x(), -normal.z(), normal.y());
-  }
+  if (up_axis == UpAxis::y) normal = Vec3(normal.x(), -normal.z(), normal.y());
   out = {position, normal, line};
   return std::nullopt;
 }
@@ -174,8 +173,14 @@ ParsedLayer parse_layer(const LayerFile& file, UpAxis up_axis) {
                                     kColumnNames[f.columns] + ") is missing; complete or remove the line");
     ++out.lines_read;
     RawWaypoint w;
-    if (auto reason = to_waypoint(f, up_axis, line, w)) out.skipped.push_back({file_name, line, 0, std::move(*reason)});
-    else out.waypoints.push_back(w);
+    w.position = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (auto reason = to_waypoint(f, up_axis, line, w)) {
+      std::optional<Vec3> at;
+      if (w.position.allFinite()) at = w.position;
+      out.skipped.push_back({file_name, line, 0, std::move(*reason), at});
+    } else {
+      out.waypoints.push_back(w);
+    }
   }
   if (out.waypoints.empty()) {
     if (out.lines_read == 0)

@@ -266,6 +266,7 @@ class Planner {
                          std::size_t i) {
     CollisionSummary& summary = result_.summary.collision;
     ++summary.waypoints_colliding;
+    summary.needing_variants.push_back({l, w.id});
     columns_[i].clear();
     // Depths are costly and only matter when no variant is free: the colliding candidates are
     // collected now (the waypoint's own poses first) and ranked at the end.
@@ -537,7 +538,7 @@ class Planner {
   }
 
   void not_printed(const Waypoint& w, const std::string& reason) {
-    result_.summary.not_printed.push_back({std::string(), w.source_line, w.id, reason});
+    result_.summary.not_printed.push_back({std::string(), w.source_line, w.id, reason, w.position_mm});
   }
 
   const PrintJob& job_;

@@ -4,7 +4,7 @@ namespace maam {
 
 nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSummary& cs,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
-                                      const std::string& note) {
+                                      nlohmann::ordered_json needing_variants_list, const std::string& note) {
   const std::size_t poses = c.pose_checks;
   const std::size_t early = c.decided_free_early + c.decided_colliding_early;
   return {{"enabled", true},
@@ -28,6 +28,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"poses_passed_to_fcl", c.passed_to_fcl},
           {"poses_confirmed_colliding_by_fcl", c.confirmed_colliding_by_fcl},
           {"waypoints_needing_variants", cs.waypoints_colliding},
+          {"needing_variants_list", std::move(needing_variants_list)},
           {"waypoints_freed_by_variants", cs.waypoints_freed},
           {"variants_drawn", cs.variants_drawn},
           {"unavoidable", cs.unavoidable.size()},

@@ -21,9 +21,10 @@ struct CollisionModelFacts {
 };
 
 //! report["collision"] with collision checking on: the checkers' counters, what the planner did
-//! about collisions, `unavoidable_list` as the caller names the places, and `note`.
+//! about collisions, `unavoidable_list` and `needing_variants_list` as the caller names the
+//! places, and `note`.
 nlohmann::ordered_json collision_json(const CollisionStats& stats, const CollisionSummary& summary,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
-                                      const std::string& note);
+                                      nlohmann::ordered_json needing_variants_list, const std::string& note);
 
 }  // namespace maam

@@ -87,9 +87,16 @@ struct CollisionRecord {
   bool skipped = false;
 };
 
+//! A waypoint by its layer and print-order id.
+struct WaypointPlace {
+  std::size_t layer = 0;
+  std::size_t waypoint_id = 0;
+};
+
 struct CollisionSummary {
   bool enabled = false;
   std::size_t waypoints_colliding = 0;    //!< whose own orientation collided: needed variants
+  std::vector<WaypointPlace> needing_variants;  //!< those waypoints, in the order met
   std::size_t waypoints_freed = 0;        //!< of those, printed with a free variant
   std::size_t variants_drawn = 0;
   std::size_t variant_rounds = 0;         //!< rounds of drawing, widening included
