@@ -19,9 +19,10 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler python3
 )
 
-# The tests also run real programs users run: LinuxCNC's interpreter (the main job does not need it).
+# The tests also run real programs users run: LinuxCNC's interpreter and a browser for the HTML
+# report (the main job needs neither).
 if [ "$mode" = test ]; then
-  packages+=(linuxcnc-uspace)
+  packages+=(linuxcnc-uspace chromium)
 fi
 
 missing=()
@@ -44,8 +45,8 @@ case "$mode" in
   run)
     mkdir -p out
     "$build_dir/maam-plan" --input "$build_dir/samples/dome/waypoint" --machine reference_platform_bc \
-      --output out/dome.gcode --report out/dome.report.json
-    echo "setup: wrote out/dome.gcode and out/dome.report.json"
+      --output out/dome.gcode --report out/dome.report.json --report-html out/dome.report.html
+    echo "setup: wrote out/dome.gcode, out/dome.report.json and out/dome.report.html"
     ;;
   test)
     # The released engine for the real_engine tests (reused when unchanged; without

@@ -36,6 +36,12 @@ add_test(NAME linuxcnc.rs274_accepts_every_profile
 set_tests_properties(linuxcnc.rs274_accepts_every_profile PROPERTIES
   LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "rs274 accepted [0-9]+ files")
 
+# The HTML plan report in a real browser: Debian's chromium, headless (installer/setup.sh test).
+add_test(NAME browser.sample_report_page
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/sample_page_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(browser.sample_report_page PROPERTIES
+  LABELS browser TIMEOUT 600 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "browser: 2 pages checked")
+
 # The command line itself: the bundled sample end to end, and clear errors for bad invocations.
 add_test(NAME cli.sample_end_to_end
   COMMAND maam-plan --input ${MAAM_SAMPLE_DIR}/waypoint --machine reference_platform_bc
