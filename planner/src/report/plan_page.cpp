@@ -361,11 +361,11 @@ p.command{font-size:13px}
 nav{margin:10px 0;font-size:13px} nav a{margin-right:12px;color:#1f5fbf}
 table{border-collapse:collapse;font-size:12.5px;margin:0 0 8px}
 caption{text-align:left;font-weight:600;padding:4px 0}
-th,td{padding:2px 8px 2px 0;border-bottom:1px solid #eee;text-align:left;vertical-align:top;overflow-wrap:anywhere}
+th,td{padding:2px 8px 2px 0;border-bottom:1px solid #eee;text-align:left;vertical-align:top;overflow-wrap:break-word}
 th{font-weight:normal;color:#555}
 table.list td{font-variant-numeric:tabular-nums}
-.grid table{width:100%}
-.grid th{width:50%}
+.grid table{width:100%;table-layout:fixed}
+.grid tr>th:first-child{width:40%}
 .grid{display:grid;grid-template-columns:repeat(auto-fit,minmax(290px,1fr));gap:8px 28px;align-items:start}
 figure{margin:28px 0 0;break-inside:avoid}
 figcaption{font-size:13px;color:#333;margin-top:4px}
