@@ -142,8 +142,7 @@ std::string tip_speed_svg(const std::vector<const StrategySeries*>& series, TipS
                        kLeft, y(v), kLeft + w, y(v));
   const std::size_t columns = plot_columns(w);
   // The first series is drawn last, over the others; its strip stays the first.
-  for (std::size_t r = series.size(); r-- > 0;) {
-    const std::size_t k = r;
+  for (std::size_t k = series.size(); k-- > 0;) {
     const StrategySeries& s = *series[k];
     const std::vector<EnvelopeColumn> cols = column_envelope(s.tip_speed_mm_s, columns, s.sides);
     std::size_t below = 0, above = 0;

@@ -58,11 +58,8 @@ class Values {
   std::string operator()(const std::string& pointer, double scale = 1.0, std::string_view unit = "") const {
     const json* v = find(report_, pointer);
     if (!v || v->is_null() || v->is_structured()) return "&ndash;";
-    std::string out = "<span data-json=\"" + esc(pointer) + "\"";
-    if (scale != 1.0) out += fmt::format(" data-scale=\"{:g}\"", scale);
-    out += ">" + scalar_text(*v, scale) + "</span>";
-    if (!unit.empty()) out += std::string(unit);
-    return out;
+    const std::string scale_attribute = scale != 1.0 ? fmt::format(" data-scale=\"{:g}\"", scale) : std::string();
+    return fmt::format("<span data-json=\"{}\"{}>{}</span>{}", esc(pointer), scale_attribute, scalar_text(*v, scale), unit);
   }
 
   const json& report() const { return report_; }
@@ -436,8 +433,12 @@ std::string plan_page_html(const PlanPageInput& in) {
                                  "the band) are not the report's <code>{}</code>.</p>\n",
                                  s.id, s.sides.size(), below, above, esc(pointer));
   };
-  check(planned, sp.planned);
-  if (baseline && !sp.baseline.empty()) check(*baseline, sp.baseline);
+  if (const json* error = find(r, "/executed/error"))
+    consistency = fmt::format("<p class=\"warning\" id=\"reread-error\">{}: the figures are empty.</p>\n", scalar_text(*error, 1.0));
+  else {
+    check(planned, sp.planned);
+    if (baseline && !sp.baseline.empty()) check(*baseline, sp.baseline);
+  }
 
   const std::string title = r.contains("input") && r["input"].contains("folder") ? r["input"]["folder"].get<std::string>()
                             : r.contains("input") && r["input"].contains("file") ? r["input"]["file"].get<std::string>()
