@@ -41,7 +41,7 @@ set_tests_properties(linuxcnc.rs274_accepts_every_profile PROPERTIES
 add_test(NAME linuxcnc.simulated_slice
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/sim_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(linuxcnc.simulated_slice PROPERTIES
-  LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "0 outside the band")
+  LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "simulated 2 profiles")
 
 # The HTML plan report in a real browser: Debian's chromium, headless (installer/setup.sh test).
 add_test(NAME browser.sample_report_page

@@ -11,6 +11,19 @@ at once, the `sampler` component recording every servo period, and our own headl
 
 Scale factor K: velocities times K and accelerations times K^2, so the same program with its F
 words times K (scale_feed.py) runs K times faster.
+
+A profile whose gcode.dialect is "tcp" (X Y Z words are part-frame tip positions, the controller
+does the kinematics) gets LinuxCNC's switchable table-rotary-tilting kinematics instead of trivkins:
+xyzac-trt-kins (A about X carrying C about Z) or xyzbc-trt-kins (B about Y carrying C), loaded with
+sparm=identityfirst (switchkins type 0 = identity, 1 = TCP) and coordinates= the INI's axis letters
+in joint order (the extruder becomes a plain sixth joint), motion.analog-out-03 netted to
+motion.switchkins-type (the profile's start lines switch with M66 E0 L0 / M68 E3 Q1). The pivots go
+to the module's pins (x/y/z-rot-point = the C pivot, y-offset/z-offset or x-offset/z-offset = tilt
+pivot minus C pivot). LinuxCNC 2.9's TCP inverse is J = R_tilt(t) [R_z(c) (w - r) - d] + d + r for a
+world (table-frame) point w, the same right-handed rotations as the profile's chain, and it is the
+identity at t = c = 0, so no pin can add the part origin: it is the G54 offset instead
+(#5221-#5223 in the parameter file), w = program XYZ + part_origin_mm. The joints are then the
+profile's machine axes exactly: machine = R_tilt(t) R_z(c) (p + part_origin) for pivots at 0.
 """
 
 import argparse
@@ -43,10 +56,49 @@ def profile_axes(path):
     if gcode.get("controller") != "linuxcnc":
         sys.exit(f"{path}: gcode.controller is not linuxcnc")
     axes[gcode["extruder_axis"].upper()] = dict(EXTRUDER_LIMITS)
-    return axes, p.get("name", os.path.basename(path))
+    return axes, p.get("name", os.path.basename(path)), p
+
+
+def tcp_kinematics(p, letters):
+    """For a tcp-dialect profile: the switchkins module, its pin values and the G54 offset.
+
+    Returns None for other dialects. Only table-table machines with the tilt axis (A about X or
+    B about Y) first and C about Z second in the chain are LinuxCNC's trt kinematics."""
+    if p.get("gcode", {}).get("dialect") != "tcp":
+        return None
+    kin = p["kinematics"]
+    rot = kin["rotary_axes"]
+    if len(rot) != 2 or any(a.get("side") != "table" for a in rot):
+        sys.exit("tcp profile: LinuxCNC's trt kinematics need two table rotary axes")
+    tilt, turn = rot
+    unit = lambda v: [x / norm(v) for x in v]
+    if unit(turn["direction"]) != [0.0, 0.0, 1.0] or turn["letter"].upper() != "C":
+        sys.exit("tcp profile: the second rotary axis must be C about +Z")
+    t_dir = unit(tilt["direction"])
+    if t_dir == [1.0, 0.0, 0.0] and tilt["letter"].upper() == "A":
+        module, offsets = "xyzac-trt-kins", ("y", "z")      # x-offset unused by xyzac
+    elif t_dir == [0.0, 1.0, 0.0] and tilt["letter"].upper() == "B":
+        module, offsets = "xyzbc-trt-kins", ("x", "z")      # y-offset unused by xyzbc
+    else:
+        sys.exit("tcp profile: the first rotary axis must be A about +X or B about +Y")
+    for tool in p.get("tools", []):
+        if any(abs(v) > 0 for v in tool.get("offset_mm", [0, 0, 0])):
+            sys.exit("tcp profile: tool offsets are not configured here (tool-offset pin stays 0)")
+    pc = [float(v) for v in turn.get("pivot_mm", [0, 0, 0])]
+    pt = [float(v) for v in tilt.get("pivot_mm", [0, 0, 0])]
+    pins = {"x-rot-point": pc[0], "y-rot-point": pc[1], "z-rot-point": pc[2],
+            "x-offset": 0.0, "y-offset": 0.0, "z-offset": 0.0, "tool-offset": 0.0}
+    for c in offsets:
+        i = "xyz".index(c)
+        pins[c + "-offset"] = pt[i] - pc[i]
+    # the tilt axis line through pt: its component along the tilt direction is free
+    origin = [float(v) for v in kin.get("part_origin_mm", [0, 0, 0])]
+    return {"module": module, "coordinates": letters, "pins": pins, "g54": origin,
+            "switch_aout": SWITCHKINS_AOUT}
 
 
 SERVO_PERIOD_NS = 1000000      # 1 ms servo thread
+SWITCHKINS_AOUT = 3            # motion.analog-out-03 -> motion.switchkins-type (M68 E3 Q1 = TCP)
 DEFAULT_DEPTH = 300000         # sampler FIFO depth = 300 s buffered at 1 kHz
 
 
@@ -73,7 +125,7 @@ def norm(values):
     return math.sqrt(sum(v * v for v in values))
 
 
-def make_ini(axes, display, k, name):
+def make_ini(axes, display, k, name, tcp=None):
     letters = "".join(axes)
     lin = [d for a, d in axes.items() if a in "XYZ"]
     ang = [d for a, d in axes.items() if a not in LINEAR]
@@ -125,7 +177,11 @@ def make_ini(axes, display, k, name):
     w("# no HALUI, no POSTGUI_HALFILE: nothing here needs an X display")
     w("")
     w("[KINS]")
-    w("KINEMATICS = trivkins coordinates=%s" % letters)
+    if tcp:
+        # switchkins: type 0 = identity (sparm=identityfirst), 1 = the trt TCP kinematics
+        w("KINEMATICS = %s coordinates=%s sparm=identityfirst" % (tcp["module"], letters))
+    else:
+        w("KINEMATICS = trivkins coordinates=%s" % letters)
     w("JOINTS = %d" % len(letters))
     w("")
     w("[TRAJ]")
@@ -176,10 +232,10 @@ def make_ini(axes, display, k, name):
     return "\n".join(out)
 
 
-def make_hal(axes, depth):
+def make_hal(axes, depth, tcp=None):
     letters = "".join(axes)
     n = len(letters)
-    cfg = "f" * n + "ss"    # 6 joint positions, program-line (s32), motion-type (s32)
+    cfg = "f" * n + "ss"    # joint positions, program-line (s32), motion-type (s32)
     out = []
     w = out.append
     w("# Generated by machine_config.py: simulated %d-joint machine and sampler" % n)
@@ -192,6 +248,13 @@ def make_hal(axes, depth):
     w("#   0..%d joint.N.pos-cmd (%s), %d motion.program-line, %d motion.motion-type" % (n - 1, letters, n, n + 1))
     w("loadrt sampler depth=%d cfg=%s" % (depth, cfg))
     w("")
+    if tcp:
+        w("# switchable kinematics: M68 E%d Q1 = TCP (%s), Q0 = identity" % (tcp["switch_aout"], tcp["module"]))
+        w("net kinstype-select motion.analog-out-%02d => motion.switchkins-type" % tcp["switch_aout"])
+        w("# pivots: x/y/z-rot-point = C axis pivot, offsets = tilt pivot - C pivot (part origin: G54)")
+        for pin, v in tcp["pins"].items():
+            w("setp %s.%s %s" % (tcp["module"], pin, fmt(v)))
+        w("")
     w("addf motion-command-handler servo-thread")
     w("addf motion-controller servo-thread")
     w("# sampler runs after motion-controller: it sees this period's new commands")
@@ -204,7 +267,8 @@ def make_hal(axes, depth):
     for i, a in enumerate(letters):
         w("net %s-motor-pos joint.%d.motor-pos-cmd => joint.%d.motor-pos-fb" % (a.lower(), i, i))
     w("")
-    w("# sample joint.N.pos-cmd (joint = machine axis coordinates for trivkins);")
+    w("# sample joint.N.pos-cmd (joint = machine axis coordinates; for tcp the tip follows")
+    w("# from the joints with the profile's forward kinematics);")
     w("# motor-pos-cmd would be shifted by the motor offset set at homing")
     w("# whenever HOME/HOME_OFFSET are not 0")
     for i, a in enumerate(letters):
@@ -236,21 +300,28 @@ def main(argv=None):
     args = p.parse_args(argv)
     if args.k <= 0:
         sys.exit("--k must be > 0")
-    profile_limits, name = profile_axes(args.profile)
+    profile_limits, name, profile = profile_axes(args.profile)
     axes = build_axes(profile_limits, args.k)
+    tcp = tcp_kinematics(profile, "".join(axes))
     os.makedirs(args.outdir, exist_ok=True)
     with open(os.path.join(args.outdir, "sim.ini"), "w") as f:
-        f.write(make_ini(axes, os.path.abspath(args.display), args.k, name) + "\n")
+        f.write(make_ini(axes, os.path.abspath(args.display), args.k, name, tcp) + "\n")
     with open(os.path.join(args.outdir, "sim.hal"), "w") as f:
-        f.write(make_hal(axes, args.depth) + "\n")
+        f.write(make_hal(axes, args.depth, tcp) + "\n")
     with open(os.path.join(args.outdir, "tool.tbl"), "w") as f:
         f.write("T1 P1 D0.0 Z0.0 ;dummy tool\n")
     # A fresh parameter file each time: milltask saves offsets into it on exit, which would leak
     # into the next run.
-    open(os.path.join(args.outdir, "sim.var"), "w").close()
+    # For tcp the part origin is the G54 offset (#5220 = 1: G54 active, #5221-#5223 its X Y Z).
+    with open(os.path.join(args.outdir, "sim.var"), "w") as f:
+        if tcp:
+            f.write("5220\t1.000000\n")
+            for i, v in enumerate(tcp["g54"]):
+                f.write("%d\t%.6f\n" % (5221 + i, v))
     with open(os.path.join(args.outdir, "machine.json"), "w") as f:
         json.dump({"k": args.k, "servo_period_ns": SERVO_PERIOD_NS,
-                   "sampler_columns": list(axes) + ["program_line", "motion_type"], "axes": axes}, f, indent=1)
+                   "sampler_columns": list(axes) + ["program_line", "motion_type"], "axes": axes,
+                   "tcp": tcp}, f, indent=1)
     print(os.path.join(os.path.abspath(args.outdir), "sim.ini"))
 
 

@@ -4,7 +4,7 @@
 # Writes into OUTDIR:
 #   config/      generated sim.ini, sim.hal, tool.tbl, machine.json (+ sim.var)
 #   program.ngc  copy of GCODE (readable by the sim user)
-#   samples.txt  halsampler output: "sample# X Y Z A B C program-line motion-type"
+#   samples.txt  halsampler output: "sample# <joints in machine.json sampler_columns order> program-line motion-type"
 #   result.json  written by sim_display.py (status, errors, wall times, ...)
 #   linuxcnc.log stdout+stderr of the linuxcnc launcher and all its children
 #   summary.json analyze_samples.py output (per-line times, totals)
