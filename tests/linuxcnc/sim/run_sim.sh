@@ -119,8 +119,11 @@ mkdir -p "$OUTDIR/config" || exit 1
 rm -f "$OUTDIR"/{samples.txt,result.json,summary.json,linuxcnc.log,run_info.json}
 cp "$GCODE" "$OUTDIR/program.ngc"
 [ -f "${MAAM_SIM_PROFILE:-}" ] || { echo "run_sim: MAAM_SIM_PROFILE names no profile file" >&2; exit 2; }
+# The display runs as the sim user, who may not be able to read the source tree (a clone under
+# /root): it runs from a copy in the output folder.
+mkdir -p "$OUTDIR/config" && cp "$HERE/sim_display.py" "$OUTDIR/config/sim_display.py" || exit 1
 "$PY" "$HERE/machine_config.py" "$OUTDIR/config" --profile "$MAAM_SIM_PROFILE" --k "$K" \
-    --display "$HERE/sim_display.py" >/dev/null || exit 1
+    --display "$OUTDIR/config/sim_display.py" >/dev/null || exit 1
 [ "$(id -u)" = 0 ] && chown -R "$SIMUSER:" "$OUTDIR"
 
 # ---- run ------------------------------------------------------------------------
