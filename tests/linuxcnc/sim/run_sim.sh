@@ -27,7 +27,10 @@ PY=/usr/bin/python3                 # Debian's python: has the linuxcnc module
 SIMUSER="${MAAM_SIM_USER:-maamsim}"
 K="${MAAM_SIM_K:-1}"
 RUN_TIMEOUT="${MAAM_SIM_TIMEOUT:-600}"
-LOCK=/tmp/maam_lcnc_sim.lock
+# LinuxCNC keeps its lock file and its launcher's logs in the system's temporary folder whatever
+# TMPDIR says; runs are serialised there too, since only one LinuxCNC can run per machine.
+LCNC_TMP=/tmp
+LOCK="$LCNC_TMP/maam_lcnc_sim.lock"
 
 if [ $# -ne 2 ]; then
     echo "usage: $0 GCODE OUTDIR" >&2
@@ -87,9 +90,9 @@ cleanup() {
         sleep 1
         for pid in $(stray_pids); do kill -KILL "$pid" 2>/dev/null; done
         sleep 0.2
-        rm -f /tmp/linuxcnc.lock
+        rm -f "$LCNC_TMP/linuxcnc.lock"
         # the launcher's mktemp log files leak when it is killed
-        find /tmp -maxdepth 1 -user "$SIMUSER" -name 'linuxcnc.*.??????' -delete 2>/dev/null
+        find "$LCNC_TMP" -maxdepth 1 -user "$SIMUSER" -name 'linuxcnc.*.??????' -delete 2>/dev/null
     fi
     # Shared memory left by a hard kill (NML buffers, HAL, RTAPI, the sampler
     # FIFO): a stale segment with another size makes the next start fail.
