@@ -6,7 +6,6 @@
 #include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <numeric>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -112,11 +111,7 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   keep.keep_segments = keep_segments;
   keep.keep_moves = profile.controller == Controller::linuxcnc;
   out.executed = execute_gcode(in, profile, keep);
-  if (keep.keep_moves) {
-    const std::vector<double> times = linuxcnc_move_times(out.executed.executed_moves, profile);
-    out.linuxcnc_time_s = std::accumulate(times.begin(), times.end(), 0.0);
-    out.executed.executed_moves = {};
-  }
+  out.linuxcnc_time_s = take_linuxcnc_time_s(out.executed, profile);
   out.verify_s = seconds_since(t);
   return out;
 }

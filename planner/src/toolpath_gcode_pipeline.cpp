@@ -5,7 +5,6 @@
 #include <functional>
 #include <optional>
 #include <iterator>
-#include <numeric>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -47,11 +46,7 @@ Conversion convert(const std::string& text, const MachineProfile& profile, const
     keep.keep_segments = true;
     keep.keep_moves = profile.controller == Controller::linuxcnc;
     c.executed = execute_gcode(in, profile, keep);
-    if (keep.keep_moves) {
-      const std::vector<double> times = linuxcnc_move_times(c.executed.executed_moves, profile);
-      c.linuxcnc_time_s = std::accumulate(times.begin(), times.end(), 0.0);
-      c.executed.executed_moves = {};
-    }
+    c.linuxcnc_time_s = take_linuxcnc_time_s(c.executed, profile);
   } catch (const InputError& e) {
     // pass-through lines the re-reader does not model (G91 end code): the report says so
     c.reread_error = e.what();

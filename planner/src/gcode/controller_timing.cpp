@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numeric>
 #include <optional>
 
 namespace maam {
@@ -232,6 +233,13 @@ std::vector<double> linuxcnc_move_times(const std::vector<ExecutedMove>& moves, 
     segments.back().stop = true;  // the program ends at rest
   }
   return TrajectoryPlanner(std::move(segments), options).run();
+}
+
+std::optional<double> take_linuxcnc_time_s(ExecutionStats& executed, const MachineProfile& profile) {
+  if (profile.controller != Controller::linuxcnc) return std::nullopt;
+  const std::vector<double> times = linuxcnc_move_times(executed.executed_moves, profile);
+  executed.executed_moves = {};
+  return std::accumulate(times.begin(), times.end(), 0.0);
 }
 
 }  // namespace maam

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "maam/gcode/gcode_executor.hpp"
@@ -31,5 +32,9 @@ struct ControllerTimingOptions {
 //! servo cycles in which it reports the move as its current line. They add up to the program's.
 std::vector<double> linuxcnc_move_times(const std::vector<ExecutedMove>& moves, const MachineProfile& profile,
                                         const ControllerTimingOptions& options = {});
+
+//! For a LinuxCNC profile, the whole program's time on its planner from a re-read made with
+//! keep_moves (the moves are released then); none for other controllers.
+std::optional<double> take_linuxcnc_time_s(ExecutionStats& executed, const MachineProfile& profile);
 
 }  // namespace maam
