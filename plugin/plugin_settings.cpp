@@ -1,8 +1,5 @@
 #include "plugin_settings.hpp"
 
-#include <charconv>
-#include <cmath>
-
 namespace maam::plugin {
 namespace {
 
@@ -16,37 +13,24 @@ const std::string* find(const std::map<std::string, std::string>& values, const 
   return nullptr;
 }
 
-std::optional<bool> as_bool(const std::string& v) {
-  if (v == "True" || v == "true" || v == "1") return true;
-  if (v == "False" || v == "false" || v == "0") return false;
-  return std::nullopt;
-}
-
-std::optional<double> as_number(const std::string& v) {
-  double x = 0.0;
-  const auto r = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !std::isfinite(x)) return std::nullopt;
-  return x;
-}
-
 }  // namespace
 
 PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& values) {
   PluginSettings s;
   if (const std::string* v = find(values, "maam_enable")) {
-    if (auto b = as_bool(*v)) s.enable = *b;
+    if (auto b = setting_bool(*v)) s.enable = *b;
     else s.problems.push_back("maam_enable = '" + *v + "' is not True/False: 5-axis planning stays off");
   }
   if (const std::string* v = find(values, "maam_machine"); v && !v->empty()) s.machine = *v;
   if (const std::string* v = find(values, "maam_profile_file")) s.profile_file = *v;
   if (const std::string* v = find(values, "maam_singular_angle"); v && !v->empty()) {
-    const auto x = as_number(*v);
+    const auto x = setting_number(*v);
     if (x && *x == 0.0) {}  // the setting's default: the profile's angle
     else if (x && *x > 0.0 && *x < 45.0) s.singular_angle_deg = *x;
     else s.problems.push_back("maam_singular_angle = '" + *v + "' is not a number in (0, 45) deg: the profile's angle is used");
   }
   if (const std::string* v = find(values, "maam_collision")) {
-    if (auto b = as_bool(*v)) s.collision = *b;
+    if (auto b = setting_bool(*v)) s.collision = *b;
     else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: collision checking stays on");
   }
   s.host = read_host_settings(values);

@@ -14,22 +14,32 @@ std::optional<double> positive(const std::map<std::string, std::string>& values,
   const auto it = values.find(key);
   if (it == values.end()) return std::nullopt;
   const std::string& v = it->second;
-  double x = 0.0;
-  const auto r = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (r.ec == std::errc() && r.ptr == v.data() + v.size() && std::isfinite(x) && x > 0.0) return x;
+  if (const auto x = setting_number(v); x && *x > 0.0) return x;
   problems.push_back(fmt::format("{} = '{}' is not a positive number: {}", key, v, used));
   return std::nullopt;
 }
 
 }  // namespace
 
+std::optional<bool> setting_bool(const std::string& v) {
+  if (v == "True" || v == "true" || v == "1") return true;
+  if (v == "False" || v == "false" || v == "0") return false;
+  return std::nullopt;
+}
+
+std::optional<double> setting_number(const std::string& v) {
+  double x = 0.0;
+  const auto r = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
 HostSettings read_host_settings(const std::map<std::string, std::string>& values) {
   HostSettings h;
   if (const auto it = values.find("machine_center_is_zero"); it != values.end()) {
     const std::string& v = it->second;
-    if (v == "True" || v == "true" || v == "1") h.centre_is_zero = true;
-    else if (v == "False" || v == "false" || v == "0") h.centre_is_zero = false;
-    else h.problems.push_back("machine_center_is_zero = '" + v + "' is not True/False: the bed's corner is taken as its origin");
+    h.centre_is_zero = setting_bool(v);
+    if (!h.centre_is_zero) h.problems.push_back("machine_center_is_zero = '" + v + "' is not True/False: the bed's corner is taken as its origin");
   }
   h.bed_width_mm = positive(values, "machine_width", h.problems, "the bed's centre is taken at X 0");
   h.bed_depth_mm = positive(values, "machine_depth", h.problems, "the bed's centre is taken at Y 0");

@@ -29,6 +29,12 @@ struct HostSettings {
   bool empty() const { return !bed_framed() && !filament_diameter_mm && !line_width_mm && !layer_height_mm; }
 };
 
+//! A slicer's text for a checkbox: "True"/"False" (also "true"/"false", "1"/"0").
+std::optional<bool> setting_bool(const std::string& text);
+
+//! A slicer's text for a number: the whole text, finite.
+std::optional<double> setting_number(const std::string& text);
+
 //! The host's values out of its settings (text as the slicer sends it: "True", "0.4"). Unknown
 //! keys are ignored; a value that is not usable is left out and named in `problems`.
 HostSettings read_host_settings(const std::map<std::string, std::string>& values);
