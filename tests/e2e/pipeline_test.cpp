@@ -55,20 +55,7 @@ TEST_F(DomePipeline, AFewWaypointsBelowThePlatformAreListedNotPlanned) {
   const std::filesystem::path folder = test::scratch_dir("dome_below");
   std::filesystem::copy(*folder_, folder, std::filesystem::copy_options::recursive);
   const std::filesystem::path first = folder / "waypoint" / "0.txt";
-  std::ifstream in(first);
-  std::stringstream text;
-  std::string line;
-  for (int k = 1; std::getline(in, line); ++k) {
-    if (k >= 10 && k < 13) {
-      std::istringstream fields(line);
-      double x, y, z, nx, ny, nz;
-      fields >> x >> y >> z >> nx >> ny >> nz;
-      line = fmt::format("{} {} {} {} {} {}", x, y, -2.0, nx, ny, nz);
-    }
-    text << line << "\n";
-  }
-  in.close();
-  std::ofstream(first) << text.str();
+  test::set_waypoint_z(first, 10, 3, -2.0);
   PipelineOptions o = options();
   o.input = folder / "waypoint";
   const PipelineResult r = run_pipeline(o);

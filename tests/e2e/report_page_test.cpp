@@ -79,20 +79,7 @@ class ReportPage : public ::testing::Test {
     write_reference_model(make_dome({}), *folder_);
     // Three waypoints of the first layer under the platform top: listed and marked as not printed.
     const std::filesystem::path first = *folder_ / "waypoint" / "0.txt";
-    std::ifstream in(first);
-    std::stringstream text;
-    std::string line;
-    for (int k = 1; std::getline(in, line); ++k) {
-      if (k >= 10 && k < 13) {
-        std::istringstream fields(line);
-        double x, y, z, nx, ny, nz;
-        fields >> x >> y >> z >> nx >> ny >> nz;
-        line = fmt::format("{} {} {} {} {} {}", x, y, -2.0, nx, ny, nz);
-      }
-      text << line << "\n";
-    }
-    in.close();
-    std::ofstream(first) << text.str();
+    test::set_waypoint_z(first, 10, 3, -2.0);
     PipelineOptions o;
     o.input = *folder_ / "waypoint";
     o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";

@@ -1,8 +1,11 @@
 #include "e2e_support.hpp"
 
+#include <fstream>
 #include <limits>
 #include <random>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "maam/gcode/gcode_executor.hpp"
 #include "maam/gcode/line_interpolation.hpp"
@@ -86,6 +89,23 @@ SegmentCheck check_segments(const PipelineOptions& options, const std::string& g
 std::filesystem::path reference_model(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(MAAM_SHARED_DIR) / "datasets/maam-reference/models" / name;
   return std::filesystem::is_directory(dir / "waypoint") ? dir : std::filesystem::path();
+}
+
+void set_waypoint_z(const std::filesystem::path& file, int first_line, int count, double z_mm) {
+  std::ifstream in(file);
+  std::stringstream text;
+  std::string line;
+  for (int k = 1; std::getline(in, line); ++k) {
+    if (k >= first_line && k < first_line + count) {
+      std::istringstream fields(line);
+      double x, y, z, nx, ny, nz;
+      fields >> x >> y >> z >> nx >> ny >> nz;
+      line = fmt::format("{} {} {} {} {} {}", x, y, z_mm, nx, ny, nz);
+    }
+    text << line << "\n";
+  }
+  in.close();
+  std::ofstream(file) << text.str();
 }
 
 }  // namespace maam::test

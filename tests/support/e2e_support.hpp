@@ -29,4 +29,8 @@ SegmentCheck check_segments(const PipelineOptions& options, const std::string& g
 //! The reference dataset folder of one model, or empty when ../shared is absent.
 std::filesystem::path reference_model(const std::string& name);
 
+//! Rewrites `count` waypoints of a waypoint file from 1-based line `first_line` on with their z set
+//! to `z_mm` (x y z nx ny nz kept otherwise): waypoints pushed, for instance, under the platform.
+void set_waypoint_z(const std::filesystem::path& file, int first_line, int count, double z_mm);
+
 }  // namespace maam::test
