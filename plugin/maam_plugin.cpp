@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   int idle_s = 900;
   double call_budget_s = maam::plugin::kDefaultCallBudgetS;
   std::filesystem::path profiles;
+  std::string log_level = "info";
   app.add_option("--address", address, "address to listen on")->capture_default_str();
   app.add_option("--port", port, "port to listen on")->required()->check(CLI::Range(1, 65535));
   app.add_option("--idle-timeout", idle_s, "seconds after which an idle slice's state is dropped")->capture_default_str();
@@ -41,10 +42,14 @@ int main(int argc, char** argv) {
                  "comment (the engine aborts the slice after 5 minutes)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", log_level, "info: a line per slice and per problem; debug: also one per planned layer")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"info", "debug"}));
   CLI11_PARSE(app, argc, argv);
   if (profiles.empty()) profiles = default_profiles_dir();
 
-  maam::plugin::PluginServices services(profiles, std::chrono::seconds(idle_s), call_budget_s);
+  maam::plugin::SessionOptions options{profiles, call_budget_s, log_level == "debug"};
+  maam::plugin::PluginServices services(options, std::chrono::seconds(idle_s));
 
   grpc::ServerBuilder builder;
   int bound = 0;

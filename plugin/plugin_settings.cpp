@@ -33,6 +33,7 @@ PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& v
     if (auto b = setting_bool(*v)) s.collision = *b;
     else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: collision checking stays on");
   }
+  if (const std::string* v = find(values, "maam_report_folder")) s.report_folder = *v;
   s.host = read_host_settings(values);
   s.problems.insert(s.problems.end(), s.host.problems.begin(), s.host.problems.end());
   return s;

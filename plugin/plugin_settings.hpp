@@ -17,6 +17,8 @@ struct PluginSettings {
   std::string profile_file;               //!< maam_profile_file: a vendor's own profile (wins when set)
   std::optional<double> singular_angle_deg;  //!< maam_singular_angle; 0 (the default) or absent: the profile's
   bool collision = true;                  //!< maam_collision: on unless switched off, as for maam-plan
+  //! maam_report_folder: when set, each slice's plan report page goes there (`<time>-<engine>-maam.html`).
+  std::string report_folder;
   HostSettings host;                      //!< the slicer's own: bed frame, filament, bead sizes
   std::vector<std::string> problems;      //!< values that could not be used, with what was done
 };

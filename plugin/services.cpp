@@ -176,8 +176,8 @@ class MultiAxis final : public ma::MultiAxisService::Service {
 }  // namespace
 
 struct PluginServices::Impl {
-  Impl(std::filesystem::path profiles, std::chrono::seconds idle, double call_budget_s)
-      : store(profiles, idle, call_budget_s), broadcast(store), postprocess(store), multiaxis(profiles) {}
+  Impl(const SessionOptions& options, std::chrono::seconds idle)
+      : store(options, idle), broadcast(store), postprocess(store), multiaxis(options.profiles_dir) {}
   SliceStore store;
   Handshake handshake;
   Broadcast broadcast;
@@ -185,9 +185,8 @@ struct PluginServices::Impl {
   MultiAxis multiaxis;
 };
 
-PluginServices::PluginServices(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout,
-                               double call_budget_s)
-    : impl_(std::make_unique<Impl>(std::move(profiles_dir), idle_timeout, call_budget_s)) {}
+PluginServices::PluginServices(const SessionOptions& options, std::chrono::seconds idle_timeout)
+    : impl_(std::make_unique<Impl>(options, idle_timeout)) {}
 
 PluginServices::~PluginServices() = default;
 

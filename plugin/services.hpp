@@ -11,11 +11,12 @@
 namespace maam::plugin {
 
 class SliceStore;
+struct SessionOptions;
 
 class PluginServices {
  public:
-  //! `call_budget_s`: planning time a postprocess call may take before its chunk is answered unchanged.
-  PluginServices(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout, double call_budget_s);
+  //! `idle_timeout`: a slice's state is dropped after this long without a call.
+  PluginServices(const SessionOptions& options, std::chrono::seconds idle_timeout);
   ~PluginServices();
   //! Registers every service; the builder must not outlive this object's server.
   void register_on(grpc::ServerBuilder& builder);

@@ -1,10 +1,13 @@
 #include "slice_session.hpp"
 
 #include <cstdio>
+#include <ctime>
+#include <fstream>
 
 #include <fmt/format.h>
 
 #include "maam/error.hpp"
+#include "maam/pipeline.hpp"
 #include "maam/version.hpp"
 
 namespace maam::plugin {
@@ -34,6 +37,10 @@ bool is_engine_header(std::string_view chunk) {
 void SliceSession::set_settings(PluginSettings settings) {
   settings_ = std::move(settings);
   converter_.reset();  // a new broadcast starts the slice afresh
+  profile_.reset();
+  slice_input_.clear();
+  slice_output_.clear();
+  report_done_ = false;
   failure_.clear();
   failure_noted_ = false;
   settings_noted_ = false;
@@ -44,9 +51,10 @@ bool SliceSession::ensure_converter(std::string& notes) {
   if (!failure_.empty()) return false;
   try {
     std::filesystem::path file;
+    const std::filesystem::path& dir = options_.profiles_dir;
     if (!settings_.profile_file.empty()) file = settings_.profile_file;
-    else if (!profiles_dir_.empty() && std::filesystem::exists(profiles_dir_ / (settings_.machine + ".json")))
-      file = profiles_dir_ / (settings_.machine + ".json");
+    else if (!dir.empty() && std::filesystem::exists(dir / (settings_.machine + ".json")))
+      file = dir / (settings_.machine + ".json");
     else file = resolve_machine_profile(settings_.machine);
     MachineProfile profile = load_machine_profile(file);
     PlannerSettings planner = PlannerSettings::from_profile(profile);
@@ -54,7 +62,16 @@ bool SliceSession::ensure_converter(std::string& notes) {
     // The profile loader has read both meshes already: loading them again only fails if they vanished.
     std::optional<CollisionMeshes> meshes;
     if (settings_.collision) meshes = load_collision_meshes(profile);
+    if (!settings_.report_folder.empty()) profile_ = profile;
     converter_.emplace(std::move(profile), planner, std::move(meshes), settings_.host);
+    converter_->keep_printed_ends(!settings_.report_folder.empty());
+    if (options_.debug_log)
+      converter_->set_progress([this](std::size_t bytes_done) {
+        const ConverterReport& r = converter_->report();
+        std::fprintf(stderr, "maam-plugin: debug: slice %s: layer %ld planned (%zu bytes of the chunk; %zu waypoints, "
+                     "%zu breaks, %.2f s planning so far)\n", slice_id_.c_str(), converter_->layer(), bytes_done,
+                     r.waypoints, r.breaks, r.plan_s);
+      });
     if (!settings_noted_) {
       settings_noted_ = true;
       for (const std::string& p : settings_.problems) notes += "; maam: setting: " + one_line(p) + "\n";
@@ -68,7 +85,21 @@ bool SliceSession::ensure_converter(std::string& notes) {
 }
 
 Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limit) {
-  const Deadline deadline = deadline_in(call_budget_s_);
+  Answer a = answer(chunk, answer_limit);
+  if (!a.ok || !settings_.enable || settings_.report_folder.empty() || report_done_) return a;
+  slice_input_.append(chunk);
+  slice_output_.append(a.gcode);
+  if (converter_ && converter_->host_end_seen()) {
+    std::string comment;
+    write_report_page(comment, deadline_in(options_.call_budget_s));
+    if (a.gcode.size() + comment.size() <= answer_limit) a.gcode += comment;
+  }
+  return a;
+}
+
+Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit) {
+  const double call_budget_s = options_.call_budget_s;
+  const Deadline deadline = deadline_in(call_budget_s);
   Answer a;
   auto fits_or_fail = [&](std::string text) {
     if (text.size() <= answer_limit) {
@@ -102,10 +133,10 @@ Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limi
   try {
     out = notes + converter_->convert(chunk, deadline);
   } catch (const BudgetExceeded& e) {
-    std::fprintf(stderr, "maam-plugin: chunk returned unchanged: %s (%.0f s a call)\n", e.what(), call_budget_s_);
+    std::fprintf(stderr, "maam-plugin: chunk returned unchanged: %s (%.0f s a call)\n", e.what(), call_budget_s);
     fits_or_fail(fmt::format("; maam: this chunk is returned unchanged (part frame): planning it would outlast the "
                              "engine's 5-minute call deadline ({}; the plugin's budget is {:.0f} s a call)\n",
-                             one_line(e.what()), call_budget_s_) +
+                             one_line(e.what()), call_budget_s) +
                  std::string(chunk));
     return a;
   } catch (const std::exception& e) {
@@ -160,6 +191,63 @@ void SliceSession::annotate_header(std::string& out) const {
   }
 }
 
+void SliceSession::write_report_page(std::string& out, Deadline deadline) {
+  report_done_ = true;
+  // No job name reaches the plugin: the time and the engine's uuid make the name unique and sortable.
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+  const std::string id = slice_id_.substr(0, 8);
+  const std::filesystem::path file =
+      std::filesystem::path(settings_.report_folder) / fmt::format("{}-{}-maam.html", stamp, id.empty() ? "slice" : id);
+  const std::filesystem::path partial = file.string() + ".partial";
+  try {
+    // The comparison strategy over the same text, unchecked as for maam-plan; its page loses only
+    // the before/after figures when the budget is short.
+    std::optional<ConvertedGcode> baseline;
+    try {
+      PlannerSettings b = converter_->settings();
+      b.strategy = Strategy::baseline;
+      ToolpathGcodeConverter other(*profile_, b, std::nullopt, settings_.host);
+      ConvertedGcode run;
+      run.gcode = other.convert(slice_input_, deadline);
+      run.report = other.report();
+      baseline = std::move(run);
+    } catch (const BudgetExceeded& e) {
+      out += "; maam: the plan report has no comparison strategy: " + one_line(e.what()) + "\n";
+    }
+    ToolpathGcodeReportContext context;
+    context.profile = &converter_->profile();
+    context.settings = converter_->settings();
+    context.host = settings_.host;
+    context.source_name = "slice " + (slice_id_.empty() ? std::string("(no engine uuid)") : slice_id_);
+    context.program = "maam-plugin";
+    const ToolpathGcodeReport page = report_toolpath_gcode({std::move(slice_output_), converter_->report()},
+                                                          std::move(baseline), context);
+    std::filesystem::create_directories(file.parent_path());
+    {
+      std::ofstream f(partial, std::ios::binary | std::ios::trunc);
+      f << page.html;
+      f.close();
+      if (!f) throw std::runtime_error("cannot write " + partial.string());
+    }
+    std::filesystem::rename(partial, file);  // never a half-written page under the final name
+    out += "; maam: plan report written to " + one_line(file.string()) + "\n";
+    std::fprintf(stderr, "maam-plugin: slice %s: plan report written to %s\n", slice_id_.c_str(), file.c_str());
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
+    out += "; maam: warning: the plan report could not be written to " + one_line(file.string()) + ": " +
+           one_line(e.what()) + "\n";
+    std::fprintf(stderr, "maam-plugin: warning: slice %s: the plan report could not be written: %s\n",
+                 slice_id_.c_str(), e.what());
+  }
+  slice_input_ = std::string();
+  slice_output_ = std::string();
+}
+
 std::shared_ptr<SliceSession> SliceStore::get(const std::string& uuid) {
   std::lock_guard lock(mutex_);
   const auto now = std::chrono::steady_clock::now();
@@ -170,7 +258,7 @@ std::shared_ptr<SliceSession> SliceStore::get(const std::string& uuid) {
     else ++it;
   }
   auto& s = sessions_[uuid];
-  if (!s) s = std::make_shared<SliceSession>(profiles_dir_, call_budget_s_);
+  if (!s) s = std::make_shared<SliceSession>(options_, uuid);
   s->last_used = now;
   return s;
 }

@@ -31,11 +31,17 @@ struct Answer {
   std::string error;                      //!< why, for the error status
 };
 
+struct SessionOptions {
+  std::filesystem::path profiles_dir;     //!< where maam_machine names are looked up first
+  double call_budget_s = kDefaultCallBudgetS;  //!< planning time per call; past it the chunk goes back unchanged
+  bool debug_log = false;                 //!< a stderr line per planning unit
+};
+
 class SliceSession {
  public:
-  //! `call_budget_s`: planning time per call; past it the chunk is answered unchanged.
-  explicit SliceSession(std::filesystem::path profiles_dir, double call_budget_s = kDefaultCallBudgetS)
-      : profiles_dir_(std::move(profiles_dir)), call_budget_s_(call_budget_s) {}
+  //! `slice_id`: the engine's uuid, for log lines and the report page's name.
+  explicit SliceSession(SessionOptions options, std::string slice_id = {})
+      : options_(std::move(options)), slice_id_(std::move(slice_id)) {}
 
   void set_settings(PluginSettings settings);
   //! One postprocess call. Never throws; recoverable problems become comments.
@@ -45,15 +51,24 @@ class SliceSession {
   std::chrono::steady_clock::time_point last_used = std::chrono::steady_clock::now();
 
  private:
+  Answer answer(std::string_view chunk, std::size_t answer_limit);
   bool ensure_converter(std::string& notes);
+  //! The slice is complete (its last line converted): the plan report page into the settings'
+  //! folder, and a comment saying where it went or why it could not be written.
+  void write_report_page(std::string& out, Deadline deadline);
   //! The engine's header, sent on its own (the released engine sends it after its last layer,
   //! before the end code; the main branch first): the time planned so far after its time line.
   void annotate_header(std::string& out) const;
 
-  std::filesystem::path profiles_dir_;
-  double call_budget_s_;
+  SessionOptions options_;
+  std::string slice_id_;
   PluginSettings settings_;
+  std::optional<MachineProfile> profile_;  //!< as loaded, for the comparison strategy's converter
   std::optional<ToolpathGcodeConverter> converter_;
+  // With a report folder: the slice's text as it came and as it went, until the page is written.
+  std::string slice_input_;
+  std::string slice_output_;
+  bool report_done_ = false;
   std::string failure_;                   //!< why planning is off for this slice
   bool failure_noted_ = false;
   bool settings_noted_ = false;
@@ -61,9 +76,8 @@ class SliceSession {
 
 class SliceStore {
  public:
-  SliceStore(std::filesystem::path profiles_dir, std::chrono::seconds idle_timeout,
-             double call_budget_s = kDefaultCallBudgetS)
-      : profiles_dir_(std::move(profiles_dir)), idle_timeout_(idle_timeout), call_budget_s_(call_budget_s) {}
+  SliceStore(SessionOptions options, std::chrono::seconds idle_timeout)
+      : options_(std::move(options)), idle_timeout_(idle_timeout) {}
 
   //! The slice's session, created on first use; idle ones are dropped on the way.
   std::shared_ptr<SliceSession> get(const std::string& uuid);
@@ -71,9 +85,8 @@ class SliceStore {
 
  private:
   std::mutex mutex_;
-  std::filesystem::path profiles_dir_;
+  SessionOptions options_;
   std::chrono::seconds idle_timeout_;
-  double call_budget_s_;
   std::map<std::string, std::shared_ptr<SliceSession>> sessions_;
 };
 

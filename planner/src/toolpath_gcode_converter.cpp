@@ -487,6 +487,7 @@ void ToolpathGcodeConverter::host_comment(std::string& out, std::string_view tex
     if (r.ec == std::errc() && n >= 0) report_.host_layer_count = n;
   } else if (text.starts_with(";End of Gcode")) {
     // Cura's last line: everything has been planned by now.
+    host_end_seen_ = true;
     out += fmt::format("; maam: planned print time {:.0f} s", report_.planned_time_s);
     if (report_.host_estimate_s) out += fmt::format(" (the host's estimate for its own motion: {:.0f} s)", *report_.host_estimate_s);
     out += '\n';

@@ -30,16 +30,8 @@ struct Conversion {
   std::optional<std::string> reread_error;
 };
 
-Conversion convert(const std::string& text, const MachineProfile& profile, const PlannerSettings& settings,
-                   std::optional<CollisionMeshes> collision, const std::function<void(double share)>& progress,
-                   const HostSettings& host, bool keep_printed_ends) {
-  ToolpathGcodeConverter converter(profile, settings, std::move(collision), host);
-  converter.keep_printed_ends(keep_printed_ends);
-  if (progress && !text.empty())
-    converter.set_progress([&](std::size_t done) { progress(double(done) / double(text.size())); });
-  Conversion c;
-  c.run.gcode = converter.convert(text);
-  c.run.report = converter.report();
+//! The written G-code re-read as the firmware runs it, with the profile the converter wrote for.
+void reread(Conversion& c, const MachineProfile& profile) {
   try {
     std::istringstream in(c.run.gcode);
     ExecutionOptions keep;
@@ -51,6 +43,19 @@ Conversion convert(const std::string& text, const MachineProfile& profile, const
     // pass-through lines the re-reader does not model (G91 end code): the report says so
     c.reread_error = e.what();
   }
+}
+
+Conversion convert(const std::string& text, const MachineProfile& profile, const PlannerSettings& settings,
+                   std::optional<CollisionMeshes> collision, const std::function<void(double share)>& progress,
+                   const HostSettings& host, bool keep_printed_ends) {
+  ToolpathGcodeConverter converter(profile, settings, std::move(collision), host);
+  converter.keep_printed_ends(keep_printed_ends);
+  if (progress && !text.empty())
+    converter.set_progress([&](std::size_t done) { progress(double(done) / double(text.size())); });
+  Conversion c;
+  c.run.gcode = converter.convert(text);
+  c.run.report = converter.report();
+  reread(c, converter.profile());
   return c;
 }
 
@@ -72,12 +77,13 @@ json executed_json(const Conversion& c, const MachineProfile& profile) {
 }
 
 json report_of(const Conversion& c, const MachineProfile& profile, const PlannerSettings& settings,
-               const std::string& source_name, const HostSettings& host, const std::string& command_line) {
+               const std::string& source_name, const HostSettings& host, const std::string& program,
+               const std::string& command_line) {
   const ConverterReport& r = c.run.report;
   json notes = json::array();
   for (const ConverterNote& n : r.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
   json report;
-  report["program"] = {{"name", "maam-plan"}, {"version", version()}};
+  report["program"] = {{"name", program}, {"version", version()}};
   if (!command_line.empty()) report["program"]["command_line"] = command_line;
   report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", r.lines}};
   if (!host.empty()) {
@@ -134,6 +140,25 @@ json report_of(const Conversion& c, const MachineProfile& profile, const Planner
   return report;
 }
 
+//! The report's before/after block, when both strategies' outputs could be re-read.
+void compare(json& report, const Conversion& planned, const Conversion* base, const MachineProfile& profile) {
+  if (!base || planned.reread_error || base->reread_error) return;
+  report["before_after"] = {{"baseline", execution_json(base->executed, profile, base->linuxcnc_time_s)},
+                            {"planned", execution_json(planned.executed, profile, planned.linuxcnc_time_s)},
+                            {"baseline_breaks", base->run.report.breaks}};
+}
+
+//! The HTML page; takes the runs' segments.
+std::string page_of(const json& report, Conversion& planned, Conversion* base, const MachineProfile& profile) {
+  PlanPageInput page;
+  page.report = &report;
+  page.profile = &profile;
+  page.planned.segments = std::move(planned.executed.segments);
+  for (const PrintedEnd& e : planned.run.report.printed_ends) page.planned.ends.push_back({e.tip_mm, e.line});
+  if (base) page.baseline = PrintTrace{std::move(base->executed.segments), {}};
+  return plan_page_html(page);
+}
+
 }  // namespace
 
 PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
@@ -167,27 +192,16 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
     other_settings.strategy = options.baseline_output ? Strategy::singularity_aware : Strategy::baseline;
     other = convert(text, profile, other_settings, std::nullopt, {}, host, options.report_html && options.baseline_output);
   }
-  json report = report_of(main, profile, settings, options.input.string(), host, options.command_line);
+  json report = report_of(main, profile, settings, options.input.string(), host, "maam-plan", options.command_line);
   Conversion* planned = &main;
   Conversion* base = other ? &*other : nullptr;
   if (options.baseline_output) std::swap(planned, base);
   if (!planned) std::swap(planned, base);  // the baseline written alone
-  if (other && !main.reread_error && !other->reread_error && base)
-    report["before_after"] = {{"baseline", execution_json(base->executed, profile, base->linuxcnc_time_s)},
-                              {"planned", execution_json(planned->executed, profile, planned->linuxcnc_time_s)},
-                              {"baseline_breaks", base->run.report.breaks}};
+  compare(report, *planned, base, profile);
 
   PipelineResult result;
   result.report_json = report.dump(2);
-  if (options.report_html) {
-    PlanPageInput page;
-    page.report = &report;
-    page.profile = &profile;
-    page.planned.segments = std::move(planned->executed.segments);
-    for (const PrintedEnd& e : planned->run.report.printed_ends) page.planned.ends.push_back({e.tip_mm, e.line});
-    if (base) page.baseline = PrintTrace{std::move(base->executed.segments), {}};
-    result.report_html = plan_page_html(page);
-  }
+  if (options.report_html) result.report_html = page_of(report, *planned, base, profile);
   main.executed.segments.clear();
   result.gcode = std::move(main.run.gcode);
   result.waypoints_read = main.run.report.waypoints;
@@ -205,8 +219,31 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
                                              const std::function<void(double share)>& progress,
                                              const HostSettings& host) {
   Conversion c = convert(text, profile, settings, std::move(collision), progress, host, false);
-  c.run.report_json = report_of(c, profile, settings, source_name, host, {}).dump(2);
+  c.run.report_json = report_of(c, profile, settings, source_name, host, "maam-plan", {}).dump(2);
   return std::move(c.run);
+}
+
+ToolpathGcodeReport report_toolpath_gcode(ConvertedGcode planned, std::optional<ConvertedGcode> baseline,
+                                          const ToolpathGcodeReportContext& context) {
+  const MachineProfile& profile = *context.profile;
+  Conversion main;
+  main.run.gcode = std::move(planned.gcode);
+  main.run.report = std::move(planned.report);
+  reread(main, profile);
+  std::optional<Conversion> other;
+  if (baseline) {
+    other.emplace();
+    other->run.gcode = std::move(baseline->gcode);
+    other->run.report = std::move(baseline->report);
+    reread(*other, profile);
+  }
+  json report = report_of(main, profile, context.settings, context.source_name, context.host, context.program,
+                          context.command_line);
+  compare(report, main, other ? &*other : nullptr, profile);
+  ToolpathGcodeReport result;
+  result.json = report.dump(2);
+  if (context.html) result.html = page_of(report, main, other ? &*other : nullptr, profile);
+  return result;
 }
 
 std::map<std::string, std::string> load_host_settings_file(const std::filesystem::path& file) {

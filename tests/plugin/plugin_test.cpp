@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "converters.hpp"
@@ -80,7 +82,7 @@ TEST(BroadcastSettings, GlobalSettingsWinOverTheFirstExtruder) {
 }
 
 TEST(SliceSession, CheckboxOffIsByteIdentical) {
-  SliceSession session(kProfiles);
+  SliceSession session({kProfiles});
   const std::string body = sample_body() + "odd line \x01 without newline";
   const Answer a = session.postprocess(body);
   ASSERT_TRUE(a.ok);
@@ -91,13 +93,13 @@ TEST(SliceSession, ChunkingDoesNotChangeTheOutput) {
   PluginSettings on;
   on.enable = true;
   const std::string body = sample_body();
-  SliceSession whole(kProfiles);
+  SliceSession whole({kProfiles});
   whole.set_settings(on);
   const Answer w = whole.postprocess(body);
   ASSERT_TRUE(w.ok);
   EXPECT_NE(w.gcode, body);
   EXPECT_NE(w.gcode.find(" B"), std::string::npos) << "tilted input must turn the rotary axes";
-  SliceSession split(kProfiles);
+  SliceSession split({kProfiles});
   split.set_settings(on);
   const std::size_t cut = body.find(";LAYER:1");
   std::string joined = split.postprocess(body.substr(0, cut)).gcode;
@@ -110,13 +112,13 @@ TEST(SliceSession, TheCollisionSettingDecidesAndTheOutputSaysWhichWasUsed) {
   const std::string body = sample_body();
   PluginSettings on;
   on.enable = true;
-  SliceSession checked(kProfiles);
+  SliceSession checked({kProfiles});
   checked.set_settings(on);
   const Answer a = checked.postprocess(body);
   ASSERT_TRUE(a.ok);
   EXPECT_NE(a.gcode.find("collision checking on"), std::string::npos) << "on unless switched off";
   on.collision = false;
-  SliceSession unchecked(kProfiles);
+  SliceSession unchecked({kProfiles});
   unchecked.set_settings(on);
   const Answer b = unchecked.postprocess(body);
   EXPECT_NE(b.gcode.find("collision checking off"), std::string::npos);
@@ -133,7 +135,7 @@ TEST(SliceSession, UnknownProfileLeavesTheGcodeUnchangedWithAComment) {
   PluginSettings on;
   on.enable = true;
   on.machine = "no_such_machine";
-  SliceSession session(kProfiles);
+  SliceSession session({kProfiles});
   session.set_settings(on);
   const std::string body = sample_body();
   const Answer a = session.postprocess(body);
@@ -146,7 +148,7 @@ TEST(SliceSession, UnknownProfileLeavesTheGcodeUnchangedWithAComment) {
 TEST(SliceSession, AnswerOverTheLimitFallsBackToTheChunk) {
   PluginSettings on;
   on.enable = true;
-  SliceSession session(kProfiles);
+  SliceSession session({kProfiles});
   session.set_settings(on);
   const std::string body = sample_body();
   const Answer a = session.postprocess(body, body.size() + 200);  // the planned answer is larger
@@ -171,7 +173,7 @@ TEST(SliceSession, ACallOverItsBudgetIsAnsweredUnchangedWithTheReason) {
   PluginSettings on;
   on.enable = true;
   const std::string body = sample_body();
-  SliceSession session(kProfiles, 0.0);
+  SliceSession session({kProfiles, 0.0});
   session.set_settings(on);
   const Answer a = session.postprocess(body);
   ASSERT_TRUE(a.ok) << "the host must never see an error for it";
@@ -187,7 +189,7 @@ TEST(SliceSession, TheEnginesLateHeaderGetsThePlannedTimeSoFar) {
   on.collision = false;
   const std::string body = sample_body();
   const std::string header = ";FLAVOR:Marlin\n;TIME:77\n;Filament used: 1m\n;Layer height: 0.2\n";
-  SliceSession late(kProfiles);
+  SliceSession late({kProfiles});
   late.set_settings(on);
   ASSERT_TRUE(late.postprocess(body).ok);
   const std::string h = late.postprocess(header).gcode;
@@ -197,20 +199,109 @@ TEST(SliceSession, TheEnginesLateHeaderGetsThePlannedTimeSoFar) {
   EXPECT_GT(std::stod(h.substr(prefix.size())), 0.0);
   EXPECT_NE(h.find(" s, layers 0 to 1 (the rest follows: the file's total is in its last lines)"), std::string::npos) << h;
   EXPECT_TRUE(h.ends_with(";Filament used: 1m\n;Layer height: 0.2\n"));
-  SliceSession first(kProfiles);  // the main branch sends its header first
+  SliceSession first({kProfiles});  // the main branch sends its header first
   first.set_settings(on);
   EXPECT_EQ(first.postprocess(header).gcode,
             fmt::format(";FLAVOR:Marlin\n;TIME:77\n; maam {} (profile reference_platform_bc, collision checking off): "
                         "planned print time at the end of the file (this header came before any layer was planned)\n"
                         ";Filament used: 1m\n;Layer height: 0.2\n", version()));
   on.enable = false;
-  SliceSession off(kProfiles);
+  SliceSession off({kProfiles});
   off.set_settings(on);
   EXPECT_EQ(off.postprocess(header).gcode, header) << "checkbox off: byte-identical";
 }
 
+//! The answers of one slice: the body in two calls, then Cura's end code.
+std::string slice_through(SliceSession& session, std::vector<std::string>* answers = nullptr) {
+  const std::string body = sample_body();
+  const std::size_t cut = body.find(";LAYER:1");
+  std::string out;
+  for (const std::string& chunk : {body.substr(0, cut), body.substr(cut), std::string(";End of Gcode\n")}) {
+    const Answer a = session.postprocess(chunk);
+    EXPECT_TRUE(a.ok) << a.error;
+    if (answers) answers->push_back(a.gcode);
+    out += a.gcode;
+  }
+  return out;
+}
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(SliceSession, AReportFolderGetsTheSlicesPlanPageAndTheGcodeSaysWhere) {
+  const std::filesystem::path folder = std::filesystem::path(testing::TempDir()) / "maam_report_folder_test" / "new";
+  std::filesystem::remove_all(folder.parent_path());
+  PluginSettings on;
+  on.enable = true;
+  SliceSession plain({kProfiles}, "0123456789abcdef");
+  plain.set_settings(on);
+  const std::string without = slice_through(plain);
+  on.report_folder = folder.string();
+  SliceSession reporting({kProfiles}, "0123456789abcdef");
+  reporting.set_settings(on);
+  std::vector<std::string> answers;
+  const std::string with = slice_through(reporting, &answers);
+  // The page is written once the end code has passed; the folder is made for it.
+  std::vector<std::filesystem::path> pages;
+  for (const auto& e : std::filesystem::directory_iterator(folder)) pages.push_back(e.path());
+  ASSERT_EQ(pages.size(), 1u);
+  const std::string name = pages[0].filename().string();
+  EXPECT_TRUE(name.ends_with("-01234567-maam.html")) << name;
+  const std::string note = "; maam: plan report written to " + pages[0].string() + "\n";
+  ASSERT_TRUE(answers.back().ends_with(note)) << answers.back();
+  EXPECT_EQ(answers[0].find("; maam: plan report"), std::string::npos) << "no page before the slice is complete";
+  EXPECT_EQ(with.substr(0, with.size() - note.size()), without) << "the page changes nothing else in the G-code";
+  const std::string html = read_text(pages[0]);
+  EXPECT_TRUE(html.starts_with("<!DOCTYPE html>")) << html.substr(0, 80);
+  EXPECT_NE(html.find("maam-plugin"), std::string::npos);
+  EXPECT_NE(html.find("slice 0123456789abcdef"), std::string::npos) << "the page names the slice it shows";
+  for (const char* figure : {"id=\"fig-tip-speed\"", "id=\"fig-rotary-axes\"", "id=\"fig-toolpaths\"", "id=\"fig-speed-histogram\"", "id=\"fig-machine\""})
+    EXPECT_NE(html.find(figure), std::string::npos) << figure;
+  // A second end code in the same slice writes no second page.
+  EXPECT_EQ(reporting.postprocess(";End of Gcode\n").gcode.find("plan report"), std::string::npos);
+  std::filesystem::remove_all(folder.parent_path());
+}
+
+TEST(SliceSession, AReportThatCannotBeWrittenIsAWarningNotAFailure) {
+  const std::filesystem::path blocker = std::filesystem::path(testing::TempDir()) / "maam_report_blocker";
+  std::ofstream(blocker) << "a file where the folder should be\n";
+  PluginSettings on;
+  on.enable = true;
+  on.collision = false;
+  on.report_folder = (blocker / "reports").string();
+  SliceSession session({kProfiles}, "feedbeef");
+  session.set_settings(on);
+  std::vector<std::string> answers;
+  slice_through(session, &answers);
+  const std::string& last = answers.back();
+  const std::size_t at = last.find("; maam: warning: the plan report could not be written to " + on.report_folder + "/");
+  ASSERT_NE(at, std::string::npos) << last;
+  EXPECT_EQ(last.find('\n', at) + 1, last.size()) << "one comment line, at the end";
+  std::filesystem::remove(blocker);
+}
+
+TEST(SliceSession, DebugLoggingSaysEachPlannedLayer) {
+  PluginSettings on;
+  on.enable = true;
+  on.collision = false;
+  SliceSession quiet({kProfiles}, "aaaa");
+  quiet.set_settings(on);
+  testing::internal::CaptureStderr();
+  slice_through(quiet);
+  EXPECT_EQ(testing::internal::GetCapturedStderr().find("debug:"), std::string::npos) << "info level: no per-layer lines";
+  SliceSession chatty({kProfiles, kDefaultCallBudgetS, true}, "bbbb");
+  chatty.set_settings(on);
+  testing::internal::CaptureStderr();
+  slice_through(chatty);
+  const std::string log = testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("maam-plugin: debug: slice bbbb: layer 0 planned"), std::string::npos) << log;
+  EXPECT_NE(log.find("maam-plugin: debug: slice bbbb: layer 1 planned"), std::string::npos) << log;
+}
+
 TEST(SliceStore, SlicesStayApartAndIdleOnesAreDropped) {
-  SliceStore store(kProfiles, std::chrono::seconds(0));
+  SliceStore store({kProfiles}, std::chrono::seconds(0));
   auto a = store.get("a");
   auto b = store.get("b");
   EXPECT_NE(a.get(), b.get());
@@ -247,7 +338,7 @@ class InProcessServer : public ::testing::Test {
   }
   void TearDown() override { server_->Shutdown(); }
 
-  PluginServices services_{kProfiles, std::chrono::seconds(60), kDefaultCallBudgetS};
+  PluginServices services_{SessionOptions{kProfiles}, std::chrono::seconds(60)};
   std::unique_ptr<grpc::Server> server_;
   std::shared_ptr<grpc::Channel> channel_;
   int port_ = 0;

@@ -166,6 +166,23 @@ case "$case_name" in
     body first.gcode > first_body.gcode
     body budget.gcode | grep -v '^; maam: ' | cmp - first_body.gcode || fail "budget 0: the chunks are not the engine's own"
     echo "budget 0: the engine finished; $unchanged chunks came back unchanged, each saying why"
+    # The report folder setting: the slice's plan page, named in the G-code's last maam line; a
+    # folder that cannot be made is a warning comment and the slice goes on.
+    slice page bin/cube.stl on --setting "maam_report_folder=$work/reports" || fail "report folder: $(tail -3 page.err)"
+    note="$(grep '^; maam: plan report written to ' page.gcode)" || fail "report folder: no line says where the page went"
+    html="${note#; maam: plan report written to }"
+    [[ "$html" == "$work/reports/"*-maam.html ]] || fail "report folder: the page went to $html"
+    [ "$(ls "$work/reports")" = "$(basename "$html")" ] || fail "report folder: $(ls "$work/reports") instead of one page"
+    head -c 15 "$html" | grep -q '<!DOCTYPE html>' || fail "report folder: $html is no HTML page"
+    grep -q 'id="fig-tip-speed"' "$html" && grep -q 'maam-plugin' "$html" || fail "report folder: the page lacks its figures"
+    body page.gcode | grep -v '^; maam: plan report written to ' | cmp - on_body.gcode \
+      || fail "report folder: the G-code differs from the slice without a page by more than the page's line"
+    : > blocked
+    slice nopage bin/cube.stl on --setting "maam_report_folder=$work/blocked/reports" || fail "unwritable report folder: $(tail -3 nopage.err)"
+    [ "$(json nopage.json "d['finished'] and d['engine_status'] == 0")" = True ] || fail "unwritable report folder: the engine did not finish"
+    grep -q "^; maam: warning: the plan report could not be written to $work/blocked/reports/" nopage.gcode \
+      || fail "unwritable report folder: no warning comment"
+    echo "report folder: $(basename "$html") ($(wc -c < "$html") bytes); an unwritable folder gave a warning comment"
     ;;
   cylinder)
     # 30 mm across and high, 300 layers: more than 50,000 lines in some 300 chunks.

@@ -74,6 +74,30 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
                                              const std::function<void(double share)>& progress = {},
                                              const HostSettings& host = {});
 
+//! A conversion run elsewhere (the plugin's chunks of one slice): what it wrote and its report.
+struct ConvertedGcode {
+  std::string gcode;
+  ConverterReport report;                 //!< printed_ends kept, for the page's places
+};
+struct ToolpathGcodeReportContext {
+  const MachineProfile* profile = nullptr;  //!< as the converter applied it (ToolpathGcodeConverter::profile)
+  PlannerSettings settings;
+  HostSettings host;
+  std::string source_name;                //!< the report's input file
+  std::string program = "maam-plan";
+  std::string command_line;
+  bool html = true;
+};
+struct ToolpathGcodeReport {
+  std::string json;
+  std::string html;                       //!< when the context asks for it
+};
+//! The report maam-plan --input writes, for a conversion done elsewhere: the written G-code
+//! re-read, the JSON and the page from the same values; `baseline`, the comparison strategy's run
+//! over the same text, for the before/after figures.
+ToolpathGcodeReport report_toolpath_gcode(ConvertedGcode planned, std::optional<ConvertedGcode> baseline,
+                                          const ToolpathGcodeReportContext& context);
+
 //! A JSON object of host settings (text, number or true/false values) as the slicer's text
 //! values; InputError names the file and what is wrong.
 std::map<std::string, std::string> load_host_settings_file(const std::filesystem::path& file);

@@ -99,7 +99,10 @@ class ToolpathGcodeConverter {
   void set_progress(std::function<void(std::size_t bytes_done)> progress) { progress_ = std::move(progress); }
   //! Fill ConverterReport::printed_ends from now on (for the HTML report's figures).
   void keep_printed_ends(bool keep) { keep_printed_ends_ = keep; }
-  const MachineProfile& profile() const { return profile_; }
+  const MachineProfile& profile() const { return profile_; }  //!< with the host settings applied
+  const PlannerSettings& settings() const { return settings_; }
+  //! Cura's last line (';End of Gcode') has been converted: the print is complete.
+  bool host_end_seen() const { return host_end_seen_; }
   //! The last ';LAYER:' number seen, -1 before the first.
   long layer() const { return layer_; }
 
@@ -189,6 +192,7 @@ class ToolpathGcodeConverter {
   bool relative_note_done_ = false;
   bool extrusion_mode_note_done_ = false;
   bool keep_printed_ends_ = false;
+  bool host_end_seen_ = false;
   int tool_ = 0;
   long layer_ = -1;                       //!< the last ';LAYER:' seen, for notes
   ConverterReport report_;
