@@ -4,7 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cctype>
 #include <limits>
+#include <string_view>
 
 #include "maam/error.hpp"
 #include "maam/gcode/gcode_move_writer.hpp"
@@ -31,6 +33,9 @@ class Writer {
         g93_(profile.dialect == Dialect::inverse_time),
         rapid_g0_(profile.dialect == Dialect::rs274 || profile.dialect == Dialect::tcp),
         merge_lines_(profile.controller == Controller::linuxcnc),
+        extruder_is_rotary_slot_(profile.extruder_is_axis() &&
+                                 std::string_view("ABCUVW").find(char(std::toupper(profile.extruder_letter))) !=
+                                     std::string_view::npos),
         tiny_segment_mm_(GcodeMoveWriter::value_of(1000, profile.precision_linear)) {
     buf_.reserve(1 << 20);
   }
@@ -160,6 +165,8 @@ class Writer {
         if (length_mm < tiny_segment_mm_) length_mm = std::max(length_mm, (to.tip_mm - cur().tip_mm).norm());
         t = segment_time_s(cur().axes, to.axes, length_mm, profile_.target_speed_mm_s, profile_);
       }
+      // A feed the controller can hold: the planned time is then the machine's.
+      if (merge_lines_) t = std::max(t, hold_time_s(cur(), to, filament > 0.0));
       const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
       const double t_run = marlin_time_s(to, feed, profile_.min_feedrate_mm_s, t);
       const std::int64_t e_units = GcodeMoveWriter::units(e_carry_mm_, profile_.precision_extrusion, "extrusion");
@@ -182,18 +189,30 @@ class Writer {
   }
 
   //! LinuxCNC plans a line that turns a rotary axis to stop at its end (no look-ahead there), so
-  //! it takes at least sqrt(2 max(axis step / axis acceleration)), whatever its feed.
+  //! it takes at least sqrt(2 max(axis step / axis acceleration)), whatever its feed; 0 for others.
   double stop_time_s(const AxisConfig& a, const AxisConfig& b) const {
+    return turns(a, b) ? blended_stop_s(b.linear_mm - a.linear_mm, a, b) : 0.0;
+  }
+
+  //! The same for a written line, with the axes as its words give them (the tip's for tcp); a line
+  //! that moves an extruder axis lettered A-C or U-W stops too. The feed the controller can hold.
+  double hold_time_s(const WrittenPose& a, const WrittenPose& b, bool extrudes) const {
+    if (!turns(a.axes, b.axes) && !(extrudes && extruder_is_rotary_slot_)) return 0.0;
+    return blended_stop_s(tcp_ ? Vec3(b.tip_mm - a.tip_mm) : Vec3(b.axes.linear_mm - a.axes.linear_mm), a.axes, b.axes);
+  }
+
+  static bool turns(const AxisConfig& a, const AxisConfig& b) {
+    return a.rotary_rad[0] != b.rotary_rad[0] || a.rotary_rad[1] != b.rotary_rad[1];
+  }
+
+  //! A line planned to stop at its end at half its acceleration, the next starting as it slows (G64).
+  double blended_stop_s(const Vec3& linear_mm, const AxisConfig& a, const AxisConfig& b) const {
     double worst = 0.0;
     for (std::size_t k = 0; k < 3; ++k)
-      worst = std::max(worst, std::abs(b.linear_mm[int(k)] - a.linear_mm[int(k)]) / profile_.linear[k].max_accel_mm_s2);
-    bool turns = false;
-    for (std::size_t r = 0; r < 2; ++r) {
-      const double step = std::abs(b.rotary_rad[r] - a.rotary_rad[r]);
-      turns = turns || step > 0.0;
-      worst = std::max(worst, step / profile_.rotary[r].max_accel_rad_s2);
-    }
-    return turns ? std::sqrt(2.0 * worst) : 0.0;
+      worst = std::max(worst, std::abs(linear_mm[int(k)]) / profile_.linear[k].max_accel_mm_s2);
+    for (std::size_t r = 0; r < 2; ++r)
+      worst = std::max(worst, std::abs(b.rotary_rad[r] - a.rotary_rad[r]) / profile_.rotary[r].max_accel_rad_s2);
+    return std::sqrt(2.0 * worst);
   }
 
   //! One line from point `a` to `b` passes every point between within the joined-line tolerances
@@ -216,7 +235,8 @@ class Writer {
   void travel(const WrittenPose& to) {
     if (to.same_words(cur())) return;
     const double tip_mm = (to.tip_mm - cur().tip_mm).norm();
-    const double t = segment_time_s(cur().axes, to.axes, tip_mm, profile_.travel.travel_speed_mm_s, profile_);
+    double t = segment_time_s(cur().axes, to.axes, tip_mm, profile_.travel.travel_speed_mm_s, profile_);
+    if (merge_lines_ && !rapid_g0_) t = std::max(t, hold_time_s(cur(), to, false));
     const double feed = feed_word(cur().axes, to.axes, feed_tip_length(cur(), to), t, profile_);
     // RS274 controllers (LinuxCNC) run G0 as a rapid at the axis limits whatever F says.
     const double t_run = rapid_g0_ ? axis_limited_time_s(cur().axes, to.axes, profile_)
@@ -315,6 +335,7 @@ class Writer {
   bool g93_;
   bool rapid_g0_;
   bool merge_lines_;                      //!< LinuxCNC: stop-bound rotary segments become one line
+  bool extruder_is_rotary_slot_;          //!< LinuxCNC's extruder axis is one of A B C U V W
   double tiny_segment_mm_;  //!< below this, word rounding is a noticeable share of a segment
   std::string buf_;
   WriteStats stats_;

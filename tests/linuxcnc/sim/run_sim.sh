@@ -3,7 +3,7 @@
 #
 # Writes into OUTDIR:
 #   config/      generated sim.ini, sim.hal, tool.tbl, machine.json (+ sim.var)
-#   program.ngc  copy of GCODE (readable by the sim user)
+#   program.ngc  copy of GCODE (readable by the sim user), its feeds times K (scale_feed.py)
 #   samples.txt  halsampler output: "sample# <joints in machine.json sampler_columns order> program-line motion-type"
 #   result.json  written by sim_display.py (status, errors, wall times, ...)
 #   linuxcnc.log stdout+stderr of the linuxcnc launcher and all its children
@@ -11,7 +11,8 @@
 #   run_info.json  launcher exit code and wall time of the whole LinuxCNC run
 #
 # Environment (all optional):
-#   MAAM_SIM_K          time scale factor for machine_config.py (default 1)
+#   MAAM_SIM_K          time scale factor (default 1): limits and feeds K times faster, times in
+#                       summary.json the machine's (within about 2% at K=8, per line best at K<=2)
 #   MAAM_SIM_PROFILE    the maam machine profile the configuration is made from (required)
 #   MAAM_SIM_TIMEOUT    program run time limit in s (default 600)
 #   MAAM_SIM_USER       unprivileged user to run LinuxCNC as (default maamsim)
@@ -120,7 +121,12 @@ cleanup
 # ---- prepare output folder --------------------------------------------------
 mkdir -p "$OUTDIR/config" || exit 1
 rm -f "$OUTDIR"/{samples.txt,result.json,summary.json,linuxcnc.log,run_info.json}
-cp "$GCODE" "$OUTDIR/program.ngc"
+# K times faster limits need K times faster feeds (and K times shorter dwells) to run K times faster.
+if [ "$K" = 1 ]; then
+    cp "$GCODE" "$OUTDIR/program.ngc"
+else
+    "$PY" "$HERE/scale_feed.py" "$GCODE" "$OUTDIR/program.ngc" --k "$K" || exit 1
+fi
 [ -f "${MAAM_SIM_PROFILE:-}" ] || { echo "run_sim: MAAM_SIM_PROFILE names no profile file" >&2; exit 2; }
 # The display runs as the sim user, who may not be able to read the source tree (a clone under
 # /root): it runs from a copy in the output folder.
@@ -153,7 +159,9 @@ if [ ! -f "$OUTDIR/result.json" ]; then
     exit 1
 fi
 if [ -f "$OUTDIR/samples.txt" ]; then
-    "$PY" "$HERE/analyze_samples.py" "$OUTDIR/samples.txt" --json "$OUTDIR/summary.json" >&2
+    # Each servo period of the K times faster run stands for K periods of the machine's.
+    "$PY" "$HERE/analyze_samples.py" "$OUTDIR/samples.txt" --period "$(awk -v k="$K" 'BEGIN{printf "%.9g", 0.001 * k}')" \
+        --json "$OUTDIR/summary.json" >&2
 fi
 STATUS=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["status"])' "$OUTDIR/result.json")
 echo "run_sim: status $STATUS" >&2

@@ -4,8 +4,14 @@
 #include <cmath>
 #include <numeric>
 
+#include "maam/fixtures/sample_shapes.hpp"
 #include "maam/gcode/controller_timing.hpp"
+#include "maam/gcode/gcode_writer.hpp"
+#include "maam/plan/planner.hpp"
 #include "test_machines.hpp"
+
+#include <algorithm>
+#include <sstream>
 
 namespace maam {
 namespace {
@@ -81,6 +87,46 @@ TEST(ControllerTiming, ZeroLengthMovesTakeNoTime) {
   ExecutedMove m;  // nothing moves
   m.time_s = 1.0;
   EXPECT_EQ(linuxcnc_move_times({m}, machine(1e4)), std::vector<double>{0.0});
+}
+
+TEST(ControllerTiming, LinuxcncProfilesWriteFeedsTheirControllerHolds) {
+  // The dome's top layers turn C fast near the pole: the lines LinuxCNC plans to stop after. Their
+  // feed must be one it can hold, so that the planned time is the machine's.
+  for (const char* name : {"trunnion_ac_linuxcnc", "linuxcnc_tcp_trunnion_ac", "linuxcnc_table_c_head_b"}) {
+    const MachineProfile profile =
+        load_machine_profile(std::string(MAAM_SOURCE_DIR) + "/machine_profiles/" + name + ".json");
+    DomeOptions dome;
+    dome.layers = 6;
+    SampleModel model = make_dome(dome);
+    for (Layer& layer : model.job.layers)
+      for (Toolpath& p : layer.toolpaths)
+        for (Waypoint& w : p.waypoints) w.thickness_mm = 0.4;
+    const MachineTrajectory trajectory = plan(model.job, profile, PlannerSettings::from_profile(profile)).trajectory;
+    std::ostringstream out;
+    write_gcode(out, trajectory, profile, {});
+    std::istringstream in(out.str());
+    ExecutionOptions keep;
+    keep.keep_moves = true;
+    const ExecutionStats stats = execute_gcode(in, profile, keep);
+    const std::vector<double> controller = linuxcnc_move_times(stats.executed_moves, profile);
+    ASSERT_EQ(controller.size(), stats.executed_moves.size());
+    double planned = 0.0, machine = 0.0;
+    std::vector<double> ratio;
+    for (std::size_t i = 0; i < controller.size(); ++i) {
+      const ExecutedMove& m = stats.executed_moves[i];
+      if (!m.extruding) continue;
+      planned += m.time_s;
+      machine += controller[i];
+      ratio.push_back(controller[i] / m.time_s);
+    }
+    ASSERT_GT(ratio.size(), 1000u) << name;
+    std::sort(ratio.begin(), ratio.end());
+    EXPECT_LE(machine / planned, 1.05) << name << ": " << machine << " s on the controller, " << planned << " s planned";
+    // Lines next to a travel start or end at rest, and a line beside a much shorter one waits for
+    // it: the closed form is a steady state, so a tail of lines runs longer than planned.
+    EXPECT_LE(ratio[ratio.size() * 90 / 100], 1.10) << name;
+    EXPECT_GE(ratio[ratio.size() / 20], 0.90) << name << ": lines planned slower than the controller runs them";
+  }
 }
 
 }  // namespace

@@ -466,7 +466,9 @@ TEST(GcodeWriter, LinuxcncWritesTheExtruderAsAnAbsoluteAxis) {
   const ExecutionStats g_run = execute_gcode(g_in, generic), l_run = execute_gcode(l_in, lcnc);
   EXPECT_LE(l_run.extruding_segments, g_run.extruding_segments);
   EXPECT_NEAR(l_run.filament_mm, g_run.filament_mm, 1e-6);
-  EXPECT_NEAR(l_run.print_time_s, g_run.print_time_s, 1e-6 * g_run.print_time_s);
+  // Lines LinuxCNC plans to stop after get the feed it holds there: never faster than the other's.
+  EXPECT_GE(l_run.print_time_s, g_run.print_time_s * (1.0 - 1e-6));
+  EXPECT_LT(l_run.print_time_s, 2.0 * g_run.print_time_s);
   EXPECT_GT(l_run.filament_mm, 10.0);
 }
 
