@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "maam/error.hpp"
+#include "maam/gcode/output_check.hpp"
 #include "maam/pipeline.hpp"
 #include "maam/version.hpp"
 
@@ -144,6 +145,14 @@ Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit) {
     converter_->forget_pose();
     fits_or_fail(fmt::format("; maam: this chunk could not be planned ({}): returned unchanged\n", one_line(e.what())) +
                  std::string(chunk));
+    return a;
+  }
+  if (const OutputCheck check = check_output_gcode(out, converter_->profile()); !check.ok()) {
+    std::fprintf(stderr, "maam-plugin: chunk returned unchanged: its machine-axis G-code fails the last check: %s\n",
+                 check.summary().c_str());
+    converter_->forget_pose();
+    fits_or_fail("; maam: this chunk is returned unchanged (part frame): its machine-axis G-code failed the last "
+                 "check (" + one_line(check.summary()) + ")\n" + std::string(chunk));
     return a;
   }
   if (is_engine_header(chunk)) annotate_header(out);

@@ -15,11 +15,27 @@
 
 namespace {
 
+//! Through a temporary file renamed when complete: an interrupted run never leaves a file that
+//! looks finished under the asked-for name.
 void write_file(const std::filesystem::path& path, const std::string& text, const char* what) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw maam::InputError(path.string(), std::string("cannot open the ") + what + " file for writing; check the folder exists and is writable");
-  out.write(text.data(), std::streamsize(text.size()));
-  if (!out) throw maam::InputError(path.string(), std::string("writing the ") + what + " file failed (disk full?)");
+  const std::filesystem::path partial = path.string() + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    if (!out) throw maam::InputError(path.string(), std::string("cannot open the ") + what + " file for writing; check the folder exists and is writable");
+    out.write(text.data(), std::streamsize(text.size()));
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(partial, ignored);
+      throw maam::InputError(path.string(), std::string("writing the ") + what + " file failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(partial, path, ec);
+  if (ec) {
+    std::filesystem::remove(partial, ec);
+    throw maam::InputError(path.string(), std::string("cannot put the ") + what + " file in place: " + ec.message());
+  }
 }
 
 //! One updating stderr line with the stage and the share done, on a terminal only; cleared at the end.

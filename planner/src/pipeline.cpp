@@ -462,7 +462,9 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   result.waypoints_read = job.waypoints_read;
   result.warnings = warnings;
   if (outputs.other) result.baseline = (options.baseline_output ? outputs.main : *outputs.other).executed;
-  const json report = build_report(options, machine, settings, job, warnings, thickness, collision, outputs, times, t_start);
+  const OutputCheck output_check = require_valid_output(outputs.main.gcode, profile);
+  json report = build_report(options, machine, settings, job, warnings, thickness, collision, outputs, times, t_start);
+  report["output_check"] = output_check_json(output_check);
   result.report_json = report.dump(2);
   if (options.report_html) result.report_html = report_page(report, profile, outputs, options.baseline_output);
   result.gcode = std::move(outputs.main.gcode);

@@ -192,7 +192,9 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
     other_settings.strategy = options.baseline_output ? Strategy::singularity_aware : Strategy::baseline;
     other = convert(text, profile, other_settings, std::nullopt, {}, host, options.report_html && options.baseline_output);
   }
+  const OutputCheck output_check = require_valid_output(main.run.gcode, profile);
   json report = report_of(main, profile, settings, options.input.string(), host, "maam-plan", options.command_line);
+  report["output_check"] = output_check_json(output_check);
   Conversion* planned = &main;
   Conversion* base = other ? &*other : nullptr;
   if (options.baseline_output) std::swap(planned, base);

@@ -23,4 +23,9 @@ nlohmann::ordered_json execution_json(const ExecutionStats& e, const MachineProf
   return j;
 }
 
+nlohmann::ordered_json output_check_json(const OutputCheck& check) {
+  return {{"lines", check.lines}, {"moves_range_checked", check.moves}, {"problems", check.problem_count},
+          {"checks", "every number finite, every feed positive, machine axis words within their travel, tools declared"}};
+}
+
 }  // namespace maam

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "maam/gcode/gcode_executor.hpp"
+#include "maam/gcode/output_check.hpp"
 #include "maam/machine/machine_profile.hpp"
 
 namespace maam {
@@ -14,5 +15,8 @@ namespace maam {
 //! LinuxCNC profile, the time its trajectory planner takes (controller_timing.hpp).
 nlohmann::ordered_json execution_json(const ExecutionStats& executed, const MachineProfile& profile,
                                       std::optional<double> linuxcnc_time_s = std::nullopt);
+
+//! The written G-code's last check: lines read, moves range-checked, problems (0, or it was not written).
+nlohmann::ordered_json output_check_json(const OutputCheck& check);
 
 }  // namespace maam
