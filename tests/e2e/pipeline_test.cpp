@@ -1,6 +1,8 @@
 // End to end on the project's own dome sample: read, plan, write, re-read as the firmware would.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <fmt/format.h>
@@ -44,6 +46,10 @@ TEST_F(DomePipeline, EveryWaypointPrintedAndEverySegmentWritten) {
   EXPECT_EQ(report["waypoints"]["printed"], read);
   EXPECT_EQ(report["collision"]["enabled"], false);
   EXPECT_GT(report["singular"]["runs"].get<int>(), 0);
+  // The last check read every line written and range-checked the moves.
+  EXPECT_EQ(report["output_check"]["problems"], 0);
+  EXPECT_EQ(report["output_check"]["lines"].get<std::size_t>(), std::size_t(std::count(r.gcode.begin(), r.gcode.end(), '\n')));
+  EXPECT_GT(report["output_check"]["moves_range_checked"].get<std::size_t>(), read / 2);
 
   const test::SegmentCheck check = test::check_segments(options(), r.gcode);
   EXPECT_EQ(check.missing, 0u) << "first missing segment ends at waypoint id " << check.first_missing_id;

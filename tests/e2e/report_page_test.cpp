@@ -158,6 +158,8 @@ TEST(ReportPageGcodeInput, TheSameFromToolVectorGcode) {
   const PipelineResult r = run_pipeline(o);
   const json report = json::parse(r.report_json);
   ASSERT_TRUE(report.contains("before_after"));
+  EXPECT_EQ(report["output_check"]["problems"], 0) << "the G-code input's output gets the last check too";
+  EXPECT_GT(report["output_check"]["moves_range_checked"].get<std::size_t>(), 1000u);
   EXPECT_GT(expect_tagged_values_match(r.report_html, report), 40u);
   EXPECT_EQ(r.report_html.find("id=\"consistency\""), std::string::npos);
   EXPECT_EQ(attribute(r.report_html, "tip-speed-planned", "data-segments"),
