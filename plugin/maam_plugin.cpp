@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <climits>
+#include <malloc.h>
 #include <cstdio>
 
 #include <fmt/format.h>
@@ -26,6 +27,10 @@ std::filesystem::path default_profiles_dir() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // gRPC serves calls on many threads; glibc gives each its own arena, and every arena keeps the
+  // freed blocks of the slices its thread planned. Two arenas keep the resident memory of a
+  // long-running plugin flat (1,000 slices: +4 % over the first 10, against +16 % with the default).
+  mallopt(M_ARENA_MAX, 2);
   CLI::App app{"maam-plugin: the CuraEngine plugin server (postprocess slot 101) and maam's multiaxis slot."};
   std::string address = "127.0.0.1";
   int port = 0;

@@ -85,9 +85,14 @@ class Postprocess final : public pp::PostprocessModifyService::Service {
  public:
   explicit Postprocess(SliceStore& store) : store_(store) {}
   grpc::Status Call(grpc::ServerContext* context, const pp::CallRequest* request, pp::CallResponse* response) override {
-    auto session = store_.get(slice_key(context));
-    std::lock_guard lock(session->mutex);
+    const std::string key = slice_key(context);
+    auto session = store_.get(key);
+    std::unique_lock lock(session->mutex);
     Answer a = session->postprocess(request->gcode_word());
+    if (session->complete()) {
+      lock.unlock();
+      store_.drop(key);
+    }
     if (!a.ok) {
       std::fprintf(stderr, "maam-plugin: error: %s\n", a.error.c_str());
       return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "maam: " + a.error);

@@ -262,14 +262,30 @@ std::shared_ptr<SliceSession> SliceStore::get(const std::string& uuid) {
   const auto now = std::chrono::steady_clock::now();
   for (auto it = sessions_.begin(); it != sessions_.end();) {
     // A session in use is never dropped: its caller holds it.
-    if (it->first != uuid && it.operator*().second.use_count() == 1 && now - it->second->last_used > idle_timeout_)
+    if (it->first != uuid && it->second.use_count() == 1 && now - it->second->last_used > idle_timeout_)
       it = sessions_.erase(it);
     else ++it;
+  }
+  // Slices left unfinished (a cancelled slice sends nothing more): the oldest idle ones go first.
+  for (std::size_t idle = kMaxIdleSessions + 1; idle > kMaxIdleSessions;) {
+    idle = 0;
+    auto oldest = sessions_.end();
+    for (auto it = sessions_.begin(); it != sessions_.end(); ++it)
+      if (it->first != uuid && it->second.use_count() == 1) {
+        ++idle;
+        if (oldest == sessions_.end() || it->second->last_used < oldest->second->last_used) oldest = it;
+      }
+    if (idle > kMaxIdleSessions) sessions_.erase(oldest);
   }
   auto& s = sessions_[uuid];
   if (!s) s = std::make_shared<SliceSession>(options_, uuid);
   s->last_used = now;
   return s;
+}
+
+void SliceStore::drop(const std::string& uuid) {
+  std::lock_guard lock(mutex_);
+  sessions_.erase(uuid);  // a caller still holding it finishes with its own reference
 }
 
 std::size_t SliceStore::size() {

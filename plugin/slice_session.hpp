@@ -47,6 +47,9 @@ class SliceSession {
   //! One postprocess call. Never throws; recoverable problems become comments.
   Answer postprocess(std::string_view chunk, std::size_t answer_limit = kAnswerLimit);
 
+  //! Cura's last line has been answered: nothing of this slice is left to come.
+  bool complete() const { return converter_ && converter_->host_end_seen(); }
+
   std::mutex mutex;                       //!< calls of one slice are sequential; this keeps them so
   std::chrono::steady_clock::time_point last_used = std::chrono::steady_clock::now();
 
@@ -79,9 +82,15 @@ class SliceStore {
   SliceStore(SessionOptions options, std::chrono::seconds idle_timeout)
       : options_(std::move(options)), idle_timeout_(idle_timeout) {}
 
-  //! The slice's session, created on first use; idle ones are dropped on the way.
+  //! The slice's session, created on first use; idle ones are dropped on the way, and beyond
+  //! kMaxIdleSessions the least recently used idle ones.
   std::shared_ptr<SliceSession> get(const std::string& uuid);
+  //! A complete slice's state goes at once: an engine per slice would otherwise leave one per slice
+  //! until the idle timeout.
+  void drop(const std::string& uuid);
   std::size_t size();
+
+  static constexpr std::size_t kMaxIdleSessions = 16;
 
  private:
   std::mutex mutex_;

@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -256,6 +258,14 @@ class Engine {
   std::string package_version_;
 };
 
+//! The process's resident memory [kB] (VmRSS in /proc), or -1 when it cannot be read.
+long resident_kb(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/status", pid));
+  for (std::string line; std::getline(in, line);)
+    if (line.starts_with("VmRSS:")) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
 std::string joined(const Slice& s) {
   // The slicer puts the header on top whatever call carried it.
   std::string out;
@@ -277,6 +287,7 @@ int main(int argc, char** argv) {
   b.name = "second";
   std::string second_input, first_input;
   double max_listen_ms = 0.0;
+  int repeat = 1;
   app.add_option("--plugin", plugin, "plugin binary to start on a free port (as the slicer does)");
   app.add_option("--connect", connect, "talk to a running plugin at HOST:PORT instead");
   app.add_option("--plugin-arg", plugin_args, "extra argument for the plugin (repeatable)");
@@ -294,6 +305,10 @@ int main(int argc, char** argv) {
   app.add_option("--summary", summary_file, "write the summary JSON here (default: stdout)");
   app.add_option("--package-version", package_version, "installed package version the slicer renames keys with")->capture_default_str();
   app.add_option("--max-listen-ms", max_listen_ms, "fail when the plugin takes longer to listen (0: no check)");
+  app.add_option("--repeat", repeat,
+                 "run the first slice this many times in a row, each with a new engine uuid (a soak: every answer must "
+                 "equal the first run's; with --plugin the summary notes its resident memory after the 10th, 100th, 500th and the last)")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   if (plugin.empty() == connect.empty()) {
     std::fprintf(stderr, "maam-host: give exactly one of --plugin and --connect\n");
@@ -382,6 +397,28 @@ int main(int argc, char** argv) {
       failure = engine.call(*s);
       more = true;
     }
+  }
+  if (failure.empty() && repeat > 1) {
+    const std::string first_out = joined(a);
+    json soak;
+    std::size_t differing = 0;
+    for (int r = 2; r <= repeat && failure.empty(); ++r) {
+      Slice s;
+      s.name = "repeat";
+      s.settings_file = a.settings_file;
+      s.parts = a.parts;
+      s.uuid = random_uuid();
+      json part;
+      failure = engine.start(s, part);
+      while (failure.empty() && s.next < s.parts.size()) failure = engine.call(s);
+      if (failure.empty() && joined(s) != first_out) ++differing;
+      if (child > 0 && (r == std::min(repeat, 10) || r == 100 || r == 500 || r == repeat))
+        soak["resident_kb_after_slice"][std::to_string(r)] = resident_kb(child);
+    }
+    soak["slices"] = repeat;
+    soak["differing_from_the_first"] = differing;
+    summary["repeat"] = soak;
+    if (failure.empty() && differing > 0) failure = fmt::format("{} of {} repeated slices differ from the first", differing, repeat - 1);
   }
   if (child > 0) {
     kill(child, SIGTERM);

@@ -11,7 +11,7 @@ target_compile_definitions(maam_plugin_tests PRIVATE MAAM_SOURCE_DIR="${PROJECT_
 gtest_discover_tests(maam_plugin_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
   TEST_PREFIX "plugin.")
 
-foreach(case orders passthrough renamed_keys big_body answer_too_big interleaved robust listen simple_curve)
+foreach(case orders passthrough renamed_keys big_body answer_too_big interleaved robust listen simple_curve soak)
   add_test(NAME host.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
             ${PROJECT_SOURCE_DIR}/../shared)

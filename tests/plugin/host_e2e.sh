@@ -190,5 +190,20 @@ case "$case_name" in
     echo "simple_curve: $(json plan.gcode.json "d['waypoints']") waypoints, out-of-band share $share, breaks $(json plan.gcode.json "d['breaks']"), through the plugin in $host_s s"
     echo "collision: $(json plan.gcode.json "{k: v for k, v in d['collision'].items() if k not in ('method', 'unavoidable_list', 'note')}")"
     ;;
+  soak)
+    # 1,000 slices in a row, each a new engine (a new uuid), with collision checking: every answer
+    # equals the first slice's and the plugin's memory stays what it was after 10 slices.
+    { head -n 400 dome.gcode; echo ';End of Gcode'; } > small.gcode
+    start=$(date +%s.%N)
+    "${host[@]}" --input small.gcode --settings on.json --style per-layer --output soak.gcode --repeat 1000 \
+      --summary soak.json 2>>host.log || fail "soak: $(tail -2 host.log)"
+    soak_s=$(python3 -c "import time; print(round(time.time() - $start, 1))")
+    grep -q '^; maam: planned print time' soak.gcode || fail "soak: the slice never reached its end code"
+    [ "$(json soak.json "d['repeat']['differing_from_the_first']")" = 0 ] || fail "soak: answers differ between slices"
+    read -r after10 after1000 < <(json soak.json "' '.join(str(d['repeat']['resident_kb_after_slice'][k]) for k in ('10', '1000'))")
+    python3 -c "import sys; a, b = map(int, sys.argv[1:]); sys.exit(0 if 0 < a and b <= 1.10 * a else 1)" "$after10" "$after1000" \
+      || fail "soak: resident memory $after10 kB after 10 slices, $after1000 kB after 1000"
+    echo "soak: 1000 slices in $soak_s s, each equal to the first; plugin resident memory $after10 kB after 10, $after1000 kB after 1000"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac

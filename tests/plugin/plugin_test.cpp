@@ -313,6 +313,32 @@ TEST(SliceStore, SlicesStayApartAndIdleOnesAreDropped) {
   EXPECT_EQ(store.size(), 1u);
 }
 
+TEST(SliceStore, CompleteSlicesGoAtOnceAndUnfinishedOnesAreCapped) {
+  SliceStore store({kProfiles}, std::chrono::hours(1));
+  for (int i = 0; i < 40; ++i) store.get("unfinished " + std::to_string(i));  // never held, never complete
+  EXPECT_EQ(store.size(), SliceStore::kMaxIdleSessions + 1) << "the newest plus the most recently used idle ones";
+  auto held = store.get("held");
+  for (int i = 0; i < 40; ++i) store.get("more " + std::to_string(i));
+  EXPECT_EQ(store.get("held").get(), held.get()) << "a session in use is never dropped";
+  // A slice that has passed Cura's end code is complete; dropping it frees it at once.
+  PluginSettings on;
+  on.enable = true;
+  on.collision = false;
+  auto s = store.get("complete");
+  s->set_settings(on);
+  EXPECT_FALSE(s->complete());
+  ASSERT_TRUE(s->postprocess(sample_body()).ok);
+  EXPECT_FALSE(s->complete());
+  ASSERT_TRUE(s->postprocess(";End of Gcode\n").ok);
+  EXPECT_TRUE(s->complete());
+  const std::size_t before = store.size();
+  std::weak_ptr<SliceSession> gone = s;
+  s.reset();
+  store.drop("complete");
+  EXPECT_EQ(store.size(), before - 1);
+  EXPECT_TRUE(gone.expired());
+}
+
 }  // namespace
 }  // namespace maam::plugin
 
