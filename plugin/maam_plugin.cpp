@@ -1,6 +1,8 @@
 // maam-plugin: the gRPC server CuraEngine talks to. Binds first, loads profiles only when a
 // slice needs one, answers every recoverable problem with valid G-code and a comment.
+#include <arpa/inet.h>
 #include <grpcpp/grpcpp.h>
+#include <netinet/in.h>
 
 #include <CLI/CLI.hpp>
 #include <climits>
@@ -24,6 +26,17 @@ std::filesystem::path default_profiles_dir() {
   return {};
 }
 
+//! Loopback only: the protocol has no authentication, and the engine runs on the same machine.
+bool is_loopback(std::string address) {
+  if (address == "localhost") return true;
+  if (address.size() > 2 && address.front() == '[' && address.back() == ']') address = address.substr(1, address.size() - 2);
+  in_addr v4{};
+  if (inet_pton(AF_INET, address.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  if (inet_pton(AF_INET6, address.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,7 +51,11 @@ int main(int argc, char** argv) {
   double call_budget_s = maam::plugin::kDefaultCallBudgetS;
   std::filesystem::path profiles;
   std::string log_level = "info";
-  app.add_option("--address", address, "address to listen on")->capture_default_str();
+  bool allow_remote = false;
+  app.add_option("--address", address, "address to listen on (loopback only, unless --allow-remote)")->capture_default_str();
+  app.add_flag("--allow-remote", allow_remote,
+               "listen on a non-loopback address: anyone who can reach it can send the plugin G-code to plan, "
+               "and the protocol has no authentication");
   app.add_option("--port", port, "port to listen on")->required()->check(CLI::Range(1, 65535));
   app.add_option("--idle-timeout", idle_s, "seconds after which an idle slice's state is dropped")->capture_default_str();
   app.add_option("--profiles", profiles, "folder of machine profiles (default: machine_profiles beside the binary)");
@@ -51,6 +68,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"info", "debug"}));
   CLI11_PARSE(app, argc, argv);
+  if (!allow_remote && !is_loopback(address)) {
+    std::fprintf(stderr, "maam-plugin: error: --address %s is not a loopback address; the engine talks to the plugin "
+                 "on the same machine (127.0.0.1), and the protocol has no authentication. Pass --allow-remote to "
+                 "listen there anyway.\n", address.c_str());
+    return 2;
+  }
   if (profiles.empty()) profiles = default_profiles_dir();
 
   maam::plugin::SessionOptions options{profiles, call_budget_s, log_level == "debug"};

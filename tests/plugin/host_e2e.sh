@@ -171,6 +171,18 @@ case "$case_name" in
       echo "start $try: $(tail -1 host.log)"
     done
     [ -n "$best" ] || fail "the plugin did not listen within 200 ms in three starts"
+    # Loopback only, unless asked: the protocol has no authentication.
+    for address in 0.0.0.0 192.0.2.1 ::; do
+      if "$build/maam-plugin" --address "$address" --port 1 2> refused.err; then fail "listened on $address"; fi
+      grep -q "not a loopback address" refused.err || fail "$address refused without saying why: $(cat refused.err)"
+    done
+    for address in 127.0.0.1 127.0.1.1 ::1 localhost; do  # accepted (whether it can bind there is the system's)
+      timeout 1 "$build/maam-plugin" --address "$address" --port 1 2> accepted.err || true
+      grep -q "not a loopback address" accepted.err && fail "the loopback address $address was refused"
+    done
+    timeout 1 "$build/maam-plugin" --address 0.0.0.0 --port 1 --allow-remote 2> remote.err || true
+    grep -q "not a loopback address" remote.err && fail "--allow-remote did not allow 0.0.0.0"
+    echo "non-loopback addresses refused (0.0.0.0, 192.0.2.1, ::), each saying why; loopback ones and --allow-remote accepted"
     ;;
   simple_curve)
     model="$shared/datasets/maam-reference/models/simple_curve"
