@@ -88,7 +88,11 @@ class Postprocess final : public pp::PostprocessModifyService::Service {
     const std::string key = slice_key(context);
     auto session = store_.get(key);
     std::unique_lock lock(session->mutex);
-    Answer a = session->postprocess(request->gcode_word());
+    // The engine waits 5 minutes; another host may wait less, and says so in the call's deadline.
+    std::optional<double> waits_s;
+    if (context->deadline() != std::chrono::system_clock::time_point::max())
+      waits_s = std::chrono::duration<double>(context->deadline() - std::chrono::system_clock::now()).count();
+    Answer a = session->postprocess(request->gcode_word(), kAnswerLimit, waits_s);
     if (session->complete()) {
       lock.unlock();
       store_.drop(key);

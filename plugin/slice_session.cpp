@@ -1,5 +1,6 @@
 #include "slice_session.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -85,21 +86,27 @@ bool SliceSession::ensure_converter(std::string& notes) {
   }
 }
 
-Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limit) {
-  Answer a = answer(chunk, answer_limit);
+double SliceSession::budget_s(std::optional<double> caller_waits_s) const {
+  // Writing the answer and sending it back take time too: leave the caller a fifth of its wait.
+  if (caller_waits_s) return std::max(0.0, std::min(options_.call_budget_s, 0.8 * *caller_waits_s));
+  return options_.call_budget_s;
+}
+
+Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limit, std::optional<double> caller_waits_s) {
+  const double budget = budget_s(caller_waits_s);
+  Answer a = answer(chunk, answer_limit, budget);
   if (!a.ok || !settings_.enable || settings_.report_folder.empty() || report_done_) return a;
   slice_input_.append(chunk);
   slice_output_.append(a.gcode);
   if (converter_ && converter_->host_end_seen()) {
     std::string comment;
-    write_report_page(comment, deadline_in(options_.call_budget_s));
+    write_report_page(comment, deadline_in(budget));
     if (a.gcode.size() + comment.size() <= answer_limit) a.gcode += comment;
   }
   return a;
 }
 
-Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit) {
-  const double call_budget_s = options_.call_budget_s;
+Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit, double call_budget_s) {
   const Deadline deadline = deadline_in(call_budget_s);
   Answer a;
   auto fits_or_fail = [&](std::string text) {

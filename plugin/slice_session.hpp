@@ -44,8 +44,11 @@ class SliceSession {
       : options_(std::move(options)), slice_id_(std::move(slice_id)) {}
 
   void set_settings(PluginSettings settings);
-  //! One postprocess call. Never throws; recoverable problems become comments.
-  Answer postprocess(std::string_view chunk, std::size_t answer_limit = kAnswerLimit);
+  //! One postprocess call. Never throws; recoverable problems become comments. `caller_waits_s`:
+  //! how long the caller waits for the answer (its call deadline), when it says; planning then
+  //! stops well before it.
+  Answer postprocess(std::string_view chunk, std::size_t answer_limit = kAnswerLimit,
+                     std::optional<double> caller_waits_s = std::nullopt);
 
   //! Cura's last line has been answered: nothing of this slice is left to come.
   bool complete() const { return converter_ && converter_->host_end_seen(); }
@@ -54,7 +57,9 @@ class SliceSession {
   std::chrono::steady_clock::time_point last_used = std::chrono::steady_clock::now();
 
  private:
-  Answer answer(std::string_view chunk, std::size_t answer_limit);
+  Answer answer(std::string_view chunk, std::size_t answer_limit, double budget_s);
+  //! The planning budget of a call: the plugin's own, within the caller's deadline.
+  double budget_s(std::optional<double> caller_waits_s) const;
   bool ensure_converter(std::string& notes);
   //! The slice is complete (its last line converted): the plan report page into the settings'
   //! folder, and a comment saying where it went or why it could not be written.

@@ -160,11 +160,14 @@ struct Slice {
 
 class Engine {
  public:
-  Engine(std::shared_ptr<grpc::Channel> channel, std::string package_version)
+  //! `call_deadline_s`: how long each call may take before the engine gives up (its 5 minutes).
+  Engine(std::shared_ptr<grpc::Channel> channel, std::string package_version, double call_deadline_s)
       : handshake_(hs::HandshakeService::NewStub(channel)),
         broadcast_(bc::BroadcastService::NewStub(channel)),
         postprocess_(pp::PostprocessModifyService::NewStub(channel)),
-        package_version_(std::move(package_version)) {}
+        package_version_(std::move(package_version)),
+        call_deadline_(std::chrono::duration_cast<std::chrono::system_clock::duration>(
+            std::chrono::duration<double>(call_deadline_s))) {}
 
   //! Returns an empty string when the engine would carry on, else why it would not.
   std::string start(Slice& slice, json& summary) {
@@ -247,15 +250,16 @@ class Engine {
       if (c == '.') c = '_';
     return "_plugin__maam__" + v + "__" + key;
   }
-  static void prepare(grpc::ClientContext& ctx, const Slice& slice) {
+  void prepare(grpc::ClientContext& ctx, const Slice& slice) const {
     ctx.AddMetadata("cura-engine-uuid", slice.uuid);
     ctx.AddMetadata("cura-thread-id", "0");
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(5));
+    ctx.set_deadline(std::chrono::system_clock::now() + call_deadline_);
   }
   std::unique_ptr<hs::HandshakeService::Stub> handshake_;
   std::unique_ptr<bc::BroadcastService::Stub> broadcast_;
   std::unique_ptr<pp::PostprocessModifyService::Stub> postprocess_;
   std::string package_version_;
+  std::chrono::system_clock::duration call_deadline_;
 };
 
 //! The process's resident memory [kB] (VmRSS in /proc), or -1 when it cannot be read.
@@ -288,6 +292,7 @@ int main(int argc, char** argv) {
   std::string second_input, first_input;
   double max_listen_ms = 0.0;
   int repeat = 1;
+  double call_deadline_s = 300.0;
   app.add_option("--plugin", plugin, "plugin binary to start on a free port (as the slicer does)");
   app.add_option("--connect", connect, "talk to a running plugin at HOST:PORT instead");
   app.add_option("--plugin-arg", plugin_args, "extra argument for the plugin (repeatable)");
@@ -305,6 +310,9 @@ int main(int argc, char** argv) {
   app.add_option("--summary", summary_file, "write the summary JSON here (default: stdout)");
   app.add_option("--package-version", package_version, "installed package version the slicer renames keys with")->capture_default_str();
   app.add_option("--max-listen-ms", max_listen_ms, "fail when the plugin takes longer to listen (0: no check)");
+  app.add_option("--call-deadline", call_deadline_s, "seconds each call may take before the host gives up (the engine: 300)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--repeat", repeat,
                  "run the first slice this many times in a row, each with a new engine uuid (a soak: every answer must "
                  "equal the first run's; with --plugin the summary notes its resident memory after the 10th, 100th, 500th and the last)")
@@ -380,7 +388,8 @@ int main(int argc, char** argv) {
   grpc::ChannelArguments channel_args;
   channel_args.SetMaxReceiveMessageSize(kEngineReceiveLimit);
   channel_args.SetMaxSendMessageSize(-1);
-  Engine engine(grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), channel_args), package_version);
+  Engine engine(grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), channel_args), package_version,
+                call_deadline_s);
 
   std::string failure;
   for (Slice* s : slices) {

@@ -183,6 +183,28 @@ TEST(SliceSession, ACallOverItsBudgetIsAnsweredUnchangedWithTheReason) {
   EXPECT_EQ(a.gcode.substr(a.gcode.find('\n') + 1), body);
 }
 
+TEST(SliceSession, ACallersShorterDeadlineBoundsThePlanningBudget) {
+  PluginSettings on;
+  on.enable = true;
+  const std::string body = sample_body();
+  SliceSession session({kProfiles, 1000.0});
+  session.set_settings(on);
+  // A caller whose deadline has passed already: nothing is planned, the chunk goes back as it came.
+  const Answer late = session.postprocess(body, kAnswerLimit, 0.0);
+  ASSERT_TRUE(late.ok);
+  EXPECT_TRUE(late.gcode.starts_with("; maam: this chunk is returned unchanged (part frame): planning it would outlast"))
+      << late.gcode.substr(0, 200);
+  EXPECT_EQ(late.gcode.substr(late.gcode.find('\n') + 1), body);
+  // A caller with time to spare gets the plan, as one that says nothing.
+  SliceSession unhurried({kProfiles, 1000.0});
+  unhurried.set_settings(on);
+  SliceSession unsaid({kProfiles, 1000.0});
+  unsaid.set_settings(on);
+  const Answer planned = unhurried.postprocess(body, kAnswerLimit, 300.0);
+  EXPECT_EQ(planned.gcode, unsaid.postprocess(body).gcode);
+  EXPECT_EQ(planned.gcode.find("returned unchanged"), std::string::npos);
+}
+
 TEST(SliceSession, TheEnginesLateHeaderGetsThePlannedTimeSoFar) {
   PluginSettings on;
   on.enable = true;
