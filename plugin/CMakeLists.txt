@@ -9,7 +9,7 @@ target_link_libraries(maam-plugin PRIVATE maam_plugin_core maam_warnings CLI11::
   nlohmann_json::nlohmann_json)
 install(TARGETS maam-plugin RUNTIME DESTINATION bin)
 
-add_executable(maam-host host/maam_host.cpp host/semver_range.cpp)
+add_executable(maam-host host/maam_host.cpp host/semver_range.cpp host/local_plugin.cpp)
 target_include_directories(maam-host PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host)
 target_link_libraries(maam-host PRIVATE maam::proto maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 

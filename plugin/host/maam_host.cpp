@@ -2,21 +2,13 @@
 // the slicer does, handshakes and judges the answer as the engine would, broadcasts renamed
 // settings, streams G-code in one of the engines' chunk orders and writes the joined result.
 // Exit status 0: the engine would have kept the plugin; 1: it would have died or hung; 2: usage.
-#include <arpa/inet.h>
 #include <grpcpp/grpcpp.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <random>
 #include <thread>
 
 #include <fmt/format.h>
@@ -25,6 +17,7 @@
 #include "cura/plugins/slots/broadcast/v0/broadcast.grpc.pb.h"
 #include "cura/plugins/slots/handshake/v0/handshake.grpc.pb.h"
 #include "cura/plugins/slots/postprocess/v0/modify.grpc.pb.h"
+#include "local_plugin.hpp"
 #include "semver_range.hpp"
 
 namespace {
@@ -111,39 +104,6 @@ std::vector<Part> split(const std::string& text, const std::string& style) {
   parts.push_back({header, true});
   parts.push_back({end, false});
   return parts;
-}
-
-int free_port() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  socklen_t len = sizeof a;
-  if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-    close(s);
-    return 0;
-  }
-  close(s);
-  return ntohs(a.sin_port);
-}
-
-bool can_connect(int port) {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(std::uint16_t(port));
-  const bool ok = connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  close(s);
-  return ok;
-}
-
-std::string random_uuid() {
-  std::random_device rd;
-  std::string hex;
-  for (int i = 0; i < 4; ++i) hex += fmt::format("{:08x}", rd());
-  return hex.substr(0, 8) + "-" + hex.substr(8, 4) + "-" + hex.substr(12, 4) + "-" + hex.substr(16, 4) + "-" + hex.substr(20, 12);
 }
 
 struct Slice {
@@ -262,14 +222,6 @@ class Engine {
   std::chrono::system_clock::duration call_deadline_;
 };
 
-//! The process's resident memory [kB] (VmRSS in /proc), or -1 when it cannot be read.
-long resident_kb(pid_t pid) {
-  std::ifstream in(fmt::format("/proc/{}/status", pid));
-  for (std::string line; std::getline(in, line);)
-    if (line.starts_with("VmRSS:")) return std::atol(line.c_str() + 6);
-  return -1;
-}
-
 std::string joined(const Slice& s) {
   // The slicer puts the header on top whatever call carried it.
   std::string out;
@@ -338,51 +290,26 @@ int main(int argc, char** argv) {
     return 2;
   }
   for (Slice* s : slices)
-    if (s->uuid.empty()) s->uuid = random_uuid();
+    if (s->uuid.empty()) s->uuid = maam::host::random_uuid();
 
   json summary;
   summary["style"] = style;
-  pid_t child = -1;
+  maam::host::PluginProcess child;
   std::string target = connect;
   if (!plugin.empty()) {
-    const int port = free_port();
-    std::vector<std::string> args{plugin, "--address", "127.0.0.1", "--port", std::to_string(port)};
-    args.insert(args.end(), plugin_args.begin(), plugin_args.end());
-    const auto t0 = Clock::now();
-    child = fork();
-    if (child == 0) {
-      std::vector<char*> cargs;
-      for (auto& s : args) cargs.push_back(s.data());
-      cargs.push_back(nullptr);
-      execv(plugin.c_str(), cargs.data());
-      std::perror("maam-host: cannot start the plugin");
-      _exit(127);
-    }
-    bool up = false;
-    double listen_ms = 0.0;
-    while (!up && std::chrono::duration<double>(Clock::now() - t0).count() < 10.0) {
-      up = can_connect(port);
-      if (!up) {
-        int st = 0;
-        if (waitpid(child, &st, WNOHANG) == child) break;
-        std::this_thread::sleep_for(std::chrono::microseconds(500));
-      }
-    }
-    listen_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    summary["listen_ms"] = listen_ms;
-    if (!up) {
-      std::fprintf(stderr, "maam-host: the plugin never listened on port %d: the engine would fail with connection refused\n", port);
-      kill(child, SIGKILL);
-      waitpid(child, nullptr, 0);
+    child = maam::host::start_plugin(plugin, plugin_args);
+    summary["listen_ms"] = child.listen_ms;
+    if (child.pid <= 0) {
+      std::fprintf(stderr, "maam-host: the plugin never listened on port %d: the engine would fail with connection refused\n",
+                   child.port);
       return 1;
     }
-    if (max_listen_ms > 0.0 && listen_ms > max_listen_ms) {
-      std::fprintf(stderr, "maam-host: the plugin took %.1f ms to listen (limit %.1f ms)\n", listen_ms, max_listen_ms);
-      kill(child, SIGTERM);
-      waitpid(child, nullptr, 0);
+    if (max_listen_ms > 0.0 && child.listen_ms > max_listen_ms) {
+      std::fprintf(stderr, "maam-host: the plugin took %.1f ms to listen (limit %.1f ms)\n", child.listen_ms, max_listen_ms);
+      maam::host::stop_plugin(child);
       return 1;
     }
-    target = fmt::format("127.0.0.1:{}", port);
+    target = fmt::format("127.0.0.1:{}", child.port);
   }
 
   grpc::ChannelArguments channel_args;
@@ -416,23 +343,20 @@ int main(int argc, char** argv) {
       s.name = "repeat";
       s.settings_file = a.settings_file;
       s.parts = a.parts;
-      s.uuid = random_uuid();
+      s.uuid = maam::host::random_uuid();
       json part;
       failure = engine.start(s, part);
       while (failure.empty() && s.next < s.parts.size()) failure = engine.call(s);
       if (failure.empty() && joined(s) != first_out) ++differing;
-      if (child > 0 && (r == std::min(repeat, 10) || r == 100 || r == 500 || r == repeat))
-        soak["resident_kb_after_slice"][std::to_string(r)] = resident_kb(child);
+      if (child.pid > 0 && (r == std::min(repeat, 10) || r == 100 || r == 500 || r == repeat))
+        soak["resident_kb_after_slice"][std::to_string(r)] = maam::host::resident_kb(child.pid);
     }
     soak["slices"] = repeat;
     soak["differing_from_the_first"] = differing;
     summary["repeat"] = soak;
     if (failure.empty() && differing > 0) failure = fmt::format("{} of {} repeated slices differ from the first", differing, repeat - 1);
   }
-  if (child > 0) {
-    kill(child, SIGTERM);
-    waitpid(child, nullptr, 0);
-  }
+  maam::host::stop_plugin(child);
   for (Slice* s : slices) {
     json& j = summary["slices"][s->name];
     j["uuid"] = s->uuid;
