@@ -19,7 +19,7 @@ PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& v
   PluginSettings s;
   if (const std::string* v = find(values, "maam_enable")) {
     if (auto b = setting_bool(*v)) s.enable = *b;
-    else s.problems.push_back("maam_enable = '" + *v + "' is not True/False: 5-axis planning stays off");
+    else s.problems.push_back("maam_enable = " + quoted_setting(*v) + " is not True/False: 5-axis planning stays off");
   }
   if (const std::string* v = find(values, "maam_machine"); v && !v->empty()) s.machine = *v;
   if (const std::string* v = find(values, "maam_profile_file")) s.profile_file = *v;
@@ -27,11 +27,11 @@ PluginSettings parse_plugin_settings(const std::map<std::string, std::string>& v
     const auto x = setting_number(*v);
     if (x && *x == 0.0) {}  // the setting's default: the profile's angle
     else if (x && *x > 0.0 && *x < 45.0) s.singular_angle_deg = *x;
-    else s.problems.push_back("maam_singular_angle = '" + *v + "' is not a number in (0, 45) deg: the profile's angle is used");
+    else s.problems.push_back("maam_singular_angle = " + quoted_setting(*v) + " is not a number in (0, 45) deg: the profile's angle is used");
   }
   if (const std::string* v = find(values, "maam_collision")) {
     if (auto b = setting_bool(*v)) s.collision = *b;
-    else s.problems.push_back("maam_collision = '" + *v + "' is not True/False: collision checking stays on");
+    else s.problems.push_back("maam_collision = " + quoted_setting(*v) + " is not True/False: collision checking stays on");
   }
   if (const std::string* v = find(values, "maam_report_folder")) s.report_folder = *v;
   s.host = read_host_settings(values);

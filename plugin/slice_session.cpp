@@ -34,6 +34,18 @@ bool is_engine_header(std::string_view chunk) {
   return true;
 }
 
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return false;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return false;
+    i += n;
+  }
+  return true;
+}
+
 }  // namespace
 
 void SliceSession::set_settings(PluginSettings settings) {
@@ -95,6 +107,13 @@ double SliceSession::budget_s(std::optional<double> caller_waits_s) const {
 Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limit, std::optional<double> caller_waits_s) {
   const double budget = budget_s(caller_waits_s);
   Answer a = answer(chunk, answer_limit, budget);
+  if (a.ok && !valid_utf8(a.gcode)) {
+    // The answer is a protobuf string: invalid UTF-8 would fail it on the way out, a non-OK status.
+    std::fprintf(stderr, "maam-plugin: an answer that is not valid UTF-8: chunk returned unchanged\n");
+    if (converter_) converter_->forget_pose();
+    a.gcode = "; maam: the answer would not be valid text: this chunk is returned unchanged (part frame)\n" + std::string(chunk);
+    if (a.gcode.size() > answer_limit) a.gcode.assign(chunk);
+  }
   if (!a.ok || !settings_.enable || settings_.report_folder.empty() || report_done_) return a;
   slice_input_.append(chunk);
   slice_output_.append(a.gcode);

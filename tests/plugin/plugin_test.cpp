@@ -50,6 +50,16 @@ TEST(PluginSettings, UnusableValuesAreReportedNotFatal) {
   EXPECT_TRUE(u.problems.empty());
 }
 
+TEST(PluginSettings, BytesThatAreNoTextAreQuotedAsEscapes) {
+  // Values arrive as bytes; the messages go into G-code, which goes back as a protobuf string.
+  const PluginSettings s = parse_plugin_settings({{"maam_enable", std::string("\xff\xfe\0x", 4)},
+                                                  {"material_diameter", std::string(60, 'z')}});
+  ASSERT_EQ(s.problems.size(), 2u);
+  EXPECT_EQ(s.problems[0], "maam_enable = '\\xFF\\xFE\\x00x' is not True/False: 5-axis planning stays off");
+  EXPECT_EQ(s.problems[1], "material_diameter = '" + std::string(40, 'z') +
+                               "'... is not a positive number: the profile's filament diameter is used");
+}
+
 TEST(SemverRange, JudgesLikeTheEngine) {
   using host::check_range;
   using host::RangeVerdict;

@@ -15,11 +15,23 @@ std::optional<double> positive(const std::map<std::string, std::string>& values,
   if (it == values.end()) return std::nullopt;
   const std::string& v = it->second;
   if (const auto x = setting_number(v); x && *x > 0.0) return x;
-  problems.push_back(fmt::format("{} = '{}' is not a positive number: {}", key, v, used));
+  problems.push_back(fmt::format("{} = {} is not a positive number: {}", key, quoted_setting(v), used));
   return std::nullopt;
 }
 
 }  // namespace
+
+std::string quoted_setting(std::string_view text) {
+  constexpr std::size_t kShown = 40;
+  std::string out = "'";
+  for (std::size_t i = 0; i < text.size() && i < kShown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) out += char(c);
+    else out += fmt::format("\\x{:02X}", c);
+  }
+  out += text.size() > kShown ? "'..." : "'";
+  return out;
+}
 
 std::optional<bool> setting_bool(const std::string& v) {
   if (v == "True" || v == "true" || v == "1") return true;
@@ -39,7 +51,8 @@ HostSettings read_host_settings(const std::map<std::string, std::string>& values
   if (const auto it = values.find("machine_center_is_zero"); it != values.end()) {
     const std::string& v = it->second;
     h.centre_is_zero = setting_bool(v);
-    if (!h.centre_is_zero) h.problems.push_back("machine_center_is_zero = '" + v + "' is not True/False: the bed's corner is taken as its origin");
+    if (!h.centre_is_zero)
+      h.problems.push_back("machine_center_is_zero = " + quoted_setting(v) + " is not True/False: the bed's corner is taken as its origin");
   }
   h.bed_width_mm = positive(values, "machine_width", h.problems, "the bed's centre is taken at X 0");
   h.bed_depth_mm = positive(values, "machine_depth", h.problems, "the bed's centre is taken at Y 0");

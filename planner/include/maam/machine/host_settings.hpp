@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "maam/geometry.hpp"
@@ -34,6 +35,11 @@ std::optional<bool> setting_bool(const std::string& text);
 
 //! A slicer's text for a number: the whole text, finite.
 std::optional<double> setting_number(const std::string& text);
+
+//! A setting's text as a message quotes it: in single quotes, bytes outside printable ASCII as
+//! \xNN, cut after 40 characters. Values arrive as bytes, and the messages go into G-code comments
+//! the engine must be able to read back as text.
+std::string quoted_setting(std::string_view text);
 
 //! The host's values out of its settings (text as the slicer sends it: "True", "0.4"). Unknown
 //! keys are ignored; a value that is not usable is left out and named in `problems`.
