@@ -257,7 +257,8 @@ void SliceSession::write_report_page(std::string& out, Deadline deadline) {
     context.profile = &converter_->profile();
     context.settings = converter_->settings();
     context.host = settings_.host;
-    context.source_name = "slice " + (slice_id_.empty() ? std::string("(no engine uuid)") : slice_id_);
+    context.source_name = slice_id_.empty() ? std::string("(no engine uuid)") : slice_id_;
+    context.source_is_slice = true;
     context.program = "maam-plugin";
     const ToolpathGcodeReport page = report_toolpath_gcode({std::move(slice_output_), converter_->report()},
                                                           std::move(baseline), context);

@@ -78,14 +78,14 @@ json executed_json(const Conversion& c, const MachineProfile& profile) {
 
 json report_of(const Conversion& c, const MachineProfile& profile, const PlannerSettings& settings,
                const std::string& source_name, const HostSettings& host, const std::string& program,
-               const std::string& command_line) {
+               const std::string& command_line, const char* source_key = "file") {
   const ConverterReport& r = c.run.report;
   json notes = json::array();
   for (const ConverterNote& n : r.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
   json report;
   report["program"] = {{"name", program}, {"version", version()}};
   if (!command_line.empty()) report["program"]["command_line"] = command_line;
-  report["input"] = {{"file", source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", r.lines}};
+  report["input"] = {{source_key, source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", r.lines}};
   if (!host.empty()) {
     const Vec3 o = host_offset_mm(host, profile);
     report["input"]["host"] = {{"settings", describe_host_settings(host, profile)},
@@ -240,7 +240,7 @@ ToolpathGcodeReport report_toolpath_gcode(ConvertedGcode planned, std::optional<
     reread(*other, profile);
   }
   json report = report_of(main, profile, context.settings, context.source_name, context.host, context.program,
-                          context.command_line);
+                          context.command_line, context.source_is_slice ? "slice" : "file");
   compare(report, main, other ? &*other : nullptr, profile);
   ToolpathGcodeReport result;
   result.json = report.dump(2);

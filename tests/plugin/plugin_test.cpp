@@ -288,7 +288,8 @@ TEST(SliceSession, AReportFolderGetsTheSlicesPlanPageAndTheGcodeSaysWhere) {
   const std::string html = read_text(pages[0]);
   EXPECT_TRUE(html.starts_with("<!DOCTYPE html>")) << html.substr(0, 80);
   EXPECT_NE(html.find("maam-plugin"), std::string::npos);
-  EXPECT_NE(html.find("slice 0123456789abcdef"), std::string::npos) << "the page names the slice it shows";
+  EXPECT_NE(html.find("slice (engine uuid)"), std::string::npos) << "the page names the slice it shows";
+  EXPECT_NE(html.find("0123456789abcdef"), std::string::npos);
   for (const char* figure : {"id=\"fig-tip-speed\"", "id=\"fig-rotary-axes\"", "id=\"fig-toolpaths\"", "id=\"fig-speed-histogram\"", "id=\"fig-machine\""})
     EXPECT_NE(html.find(figure), std::string::npos) << figure;
   // A second end code in the same slice writes no second page.

@@ -83,7 +83,8 @@ struct ToolpathGcodeReportContext {
   const MachineProfile* profile = nullptr;  //!< as the converter applied it (ToolpathGcodeConverter::profile)
   PlannerSettings settings;
   HostSettings host;
-  std::string source_name;                //!< the report's input file
+  std::string source_name;                //!< the report's input file, or the slice's engine uuid
+  bool source_is_slice = false;           //!< source_name names a slice (the plugin's), not a file
   std::string program = "maam-plan";
   std::string command_line;
   bool html = true;

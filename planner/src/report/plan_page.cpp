@@ -117,6 +117,7 @@ std::string summary_section(const Values& v) {
   Table input;
   input.row_if(v, "waypoint folder", "/input/folder");
   input.row_if(v, "G-code file", "/input/file");
+  input.row_if(v, "slice (engine uuid)", "/input/slice");
   input.row_if(v, "dialect", "/input/dialect");
   input.row_if(v, "lines", "/input/lines");
   input.row_if(v, "up axis", "/input/up_axis");
@@ -442,7 +443,9 @@ std::string plan_page_html(const PlanPageInput& in) {
 
   const std::string title = r.contains("input") && r["input"].contains("folder") ? r["input"]["folder"].get<std::string>()
                             : r.contains("input") && r["input"].contains("file") ? r["input"]["file"].get<std::string>()
-                                                                                  : std::string("plan");
+                            : r.contains("input") && r["input"].contains("slice")
+                                ? "slice " + r["input"]["slice"].get<std::string>()
+                                : std::string("plan");
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   html += "<title>maam plan report: " + esc(title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
