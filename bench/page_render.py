@@ -47,11 +47,8 @@ def main():
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--chromium")
     a = parser.parse_args()
-    try:
-        browser = chromium.find(a.chromium)
-        chromium.check_starts(browser)
-    except chromium.CannotStart as e:
-        print(f"SKIP: {e}")
+    browser = chromium.usable(a.chromium)
+    if browser is None:
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         print("| page | size | load and layout, median | slowest | page height |")

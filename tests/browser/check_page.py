@@ -33,11 +33,8 @@ def main():
     parser.add_argument("--width", type=int, default=1040)
     parser.add_argument("--height", type=int, default=2400)
     a = parser.parse_args()
-    try:
-        browser = chromium.find(a.chromium)
-        chromium.check_starts(browser)
-    except chromium.CannotStart as e:
-        print(f"SKIP: {e}")
+    browser = chromium.usable(a.chromium)
+    if browser is None:
         return 0
 
     problems = []

@@ -46,6 +46,17 @@ def check_starts(browser):
         raise CannotStart(f"chromium exits {code} on a trivial page: {tail}")
 
 
+def usable(name=None):
+    """The browser's path once it renders a trivial page; None, with a "SKIP: ..." line, when it cannot."""
+    try:
+        browser = find(name)
+        check_starts(browser)
+        return browser
+    except CannotStart as e:
+        print(f"SKIP: {e}")
+        return None
+
+
 def dom_and_console(browser, page):
     """The page's DOM after loading, and its console messages (each "text (source)")."""
     url = pathlib.Path(page).resolve().as_uri()

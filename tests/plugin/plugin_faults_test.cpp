@@ -93,6 +93,18 @@ class Faults : public ::testing::Test {
     answer = resp.gcode_word();
     return st;
   }
+  //! A new slice with planning on, broadcast: its uuid.
+  static std::string planned_slice() {
+    const std::string uuid = maam::host::random_uuid();
+    EXPECT_TRUE(broadcast(uuid, on()).ok());
+    return uuid;
+  }
+  //! One layer long enough to be planned while the client does something else.
+  static pp::CallRequest long_layer() {
+    pp::CallRequest req;
+    req.set_gcode_word(slice_chunks(1, 20000)[1]);
+    return req;
+  }
   static std::map<std::string, std::string> on() { return {{"_plugin__maam__0_1_0__maam_enable", "True"}}; }
   //! A whole slice: its broadcast, then its chunks in order; the joined answers.
   static std::string run_slice(const std::string& uuid, const std::vector<std::string>& chunks, int thread = 0) {
@@ -151,13 +163,11 @@ TEST_F(Faults, AHalfOpenConnectionBlocksNoOne) {
 
 TEST_F(Faults, AConnectionDroppedMidCall) {
   // A client process killed while its call is being planned: the plugin plans on, answers no one.
-  const std::string uuid = maam::host::random_uuid();
-  ASSERT_TRUE(broadcast(uuid, on()).ok());
-  const std::vector<std::string> heavy = slice_chunks(1, 20000);
+  const std::string uuid = planned_slice();
   const pid_t child = fork();
   if (child == 0) {
     std::string answer;
-    (void)call(uuid, heavy[1], answer);
+    (void)call(uuid, long_layer().gcode_word(), answer);
     _exit(0);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(30));
@@ -175,33 +185,25 @@ TEST_F(Faults, ACallBeforeAnyBroadcastIsAnsweredUnchanged) {
 }
 
 TEST_F(Faults, ACancelledCall) {
-  const std::string uuid = maam::host::random_uuid();
-  ASSERT_TRUE(broadcast(uuid, on()).ok());
-  pp::CallRequest req;
-  req.set_gcode_word(slice_chunks(1, 20000)[1]);
-  pp::CallResponse resp;
   grpc::ClientContext ctx;
-  metadata(ctx, uuid);
+  metadata(ctx, planned_slice());
   std::thread cancel([&ctx] {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     ctx.TryCancel();
   });
-  const grpc::Status st = pp::PostprocessModifyService::NewStub(channel())->Call(&ctx, req, &resp);
+  pp::CallResponse resp;
+  const grpc::Status st = pp::PostprocessModifyService::NewStub(channel())->Call(&ctx, long_layer(), &resp);
   cancel.join();
   EXPECT_TRUE(st.ok() || st.error_code() == grpc::StatusCode::CANCELLED) << st.error_message();
   expect_healthy("a call the client cancelled");
 }
 
 TEST_F(Faults, ADeadlineThatExpiresWhilePlanning) {
-  const std::string uuid = maam::host::random_uuid();
-  ASSERT_TRUE(broadcast(uuid, on()).ok());
-  pp::CallRequest req;
-  req.set_gcode_word(slice_chunks(1, 20000)[1]);
-  pp::CallResponse resp;
   grpc::ClientContext ctx;
-  ctx.AddMetadata("cura-engine-uuid", uuid);
+  ctx.AddMetadata("cura-engine-uuid", planned_slice());
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(20));
-  const grpc::Status st = pp::PostprocessModifyService::NewStub(channel())->Call(&ctx, req, &resp);
+  pp::CallResponse resp;
+  const grpc::Status st = pp::PostprocessModifyService::NewStub(channel())->Call(&ctx, long_layer(), &resp);
   // Either the plugin answered inside the deadline (planning cut short) or the client gave up.
   EXPECT_TRUE(st.ok() || st.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) << st.error_message();
   if (st.ok()) {

@@ -4,10 +4,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "maam/fixtures/sample_shapes.hpp"
+#include "dome_plans.hpp"
 #include "maam/gcode/controller_timing.hpp"
-#include "maam/gcode/gcode_writer.hpp"
-#include "maam/plan/planner.hpp"
 #include "test_machines.hpp"
 
 #include <algorithm>
@@ -93,18 +91,9 @@ TEST(ControllerTiming, LinuxcncProfilesWriteFeedsTheirControllerHolds) {
   // The dome's top layers turn C fast near the pole: the lines LinuxCNC plans to stop after. Their
   // feed must be one it can hold, so that the planned time is the machine's.
   for (const char* name : {"trunnion_ac_linuxcnc", "linuxcnc_tcp_trunnion_ac", "linuxcnc_table_c_head_b"}) {
-    const MachineProfile profile =
-        load_machine_profile(std::string(MAAM_SOURCE_DIR) + "/machine_profiles/" + name + ".json");
-    DomeOptions dome;
-    dome.layers = 6;
-    SampleModel model = make_dome(dome);
-    for (Layer& layer : model.job.layers)
-      for (Toolpath& p : layer.toolpaths)
-        for (Waypoint& w : p.waypoints) w.thickness_mm = 0.4;
-    const MachineTrajectory trajectory = plan(model.job, profile, PlannerSettings::from_profile(profile)).trajectory;
-    std::ostringstream out;
-    write_gcode(out, trajectory, profile, {});
-    std::istringstream in(out.str());
+    const test::WrittenPlan w = test::plan_and_write_dome(name, 6);
+    const MachineProfile& profile = w.profile;
+    std::istringstream in(w.gcode);
     ExecutionOptions keep;
     keep.keep_moves = true;
     const ExecutionStats stats = execute_gcode(in, profile, keep);

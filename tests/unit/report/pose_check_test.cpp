@@ -7,31 +7,14 @@
 #include <sstream>
 #include <string>
 
-#include "maam/fixtures/sample_shapes.hpp"
-#include "maam/gcode/gcode_writer.hpp"
-#include "maam/plan/planner.hpp"
+#include "dome_plans.hpp"
 
 namespace maam {
 namespace {
 
-struct Written {
-  MachineProfile profile;
-  MachineTrajectory trajectory;
-  std::string gcode;
-};
+using Written = test::WrittenPlan;
 
-Written plan_dome(const std::string& machine) {
-  Written w;
-  w.profile = load_machine_profile(std::string(MAAM_SOURCE_DIR) + "/machine_profiles/" + machine + ".json");
-  DomeOptions dome;
-  dome.layers = 3;
-  const SampleModel model = make_dome(dome);
-  w.trajectory = plan(model.job, w.profile, PlannerSettings::from_profile(w.profile)).trajectory;
-  std::ostringstream out;
-  write_gcode(out, w.trajectory, w.profile, {});
-  w.gcode = out.str();
-  return w;
-}
+Written plan_dome(const std::string& machine) { return test::plan_and_write_dome(machine, 3); }
 
 TEST(PoseCheck, WrittenPlanIsWithinLimitsOnEveryDialect) {
   for (const char* machine : {"reference_platform_bc", "trunnion_ac_linuxcnc", "rrf_table_c_head_a",
