@@ -23,6 +23,12 @@ if(MAAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(MAAM_FUZZ)
+  # Coverage feedback from all of the project's code, not only the fuzz targets' own files (the
+  # targets link libFuzzer's main with -fsanitize=fuzzer, see fuzz/).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_link_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)

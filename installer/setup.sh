@@ -3,6 +3,7 @@
 #   installer/setup.sh run    install, build, plan the bundled sample (G-code + report in out/)
 #   installer/setup.sh test   install, build, run the whole test suite
 #   installer/setup.sh build  install and build only
+#   installer/setup.sh deps   install only (installer/fuzz.sh builds a build of its own)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -37,6 +38,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+[ "$mode" = deps ] && exit 0
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" --parallel "$(nproc)"
 
@@ -59,7 +61,7 @@ case "$mode" in
     ctest --test-dir "$build_dir" --output-on-failure --parallel "$(nproc)"
     ;;
   *)
-    echo "usage: installer/setup.sh run|test|build" >&2
+    echo "usage: installer/setup.sh run|test|build|deps" >&2
     exit 2
     ;;
 esac

@@ -10,6 +10,7 @@
 
 #include "maam/collision/collision_fast.hpp"
 #include "maam/error.hpp"
+#include "maam/gcode/output_check.hpp"
 #include "maam/machine/feed.hpp"
 #include "maam/version.hpp"
 #include "parallel_checkers.hpp"
@@ -405,7 +406,8 @@ void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& w
   std::size_t previous_id = kNone;  // waypoint the current run is at
   for (std::size_t i = 0; i < unit_.size(); ++i) {
     const ToolpathLine& l = unit_[i].line;
-    if (l.tool != tool_) {
+    // A tool the machine lacks is not selected: its T line is not passed on (raw()).
+    if (l.tool != tool_ && (profile_.tools.empty() || std::size_t(l.tool) < profile_.tools.size())) {
       tool_ = l.tool;
       words_.change_tool(offset());
     }
@@ -431,9 +433,21 @@ void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& w
   }
 }
 
-void ToolpathGcodeConverter::raw(std::string& out, const UnitLine& u) {
-  out += u.line.text;
+bool ToolpathGcodeConverter::raw(std::string& out, const UnitLine& u) {
+  // A host line the output's last check refuses (a word without a number, an unclosed comment, a
+  // tool the machine lacks) would fail the whole chunk as a planner bug (fuzzing found it): it is
+  // not passed on, like the dialect lines that cannot be used.
+  const std::string_view text = u.line.text;
+  const OutputCheck check = u.line.kind == ToolpathLineKind::relative_move
+                                ? check_output_gcode("G91\n" + std::string(text), profile_)
+                                : check_output_gcode(text, profile_);
+  if (!check.ok()) {
+    note(out, u.line.line, fmt::format("not passed on ({}): {}", check.problems.front().what, text));
+    return false;
+  }
+  out += text;
   if (u.newline) out += '\n';
+  return true;
 }
 
 void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
@@ -451,7 +465,7 @@ void ToolpathGcodeConverter::pass_through(std::string& out, const UnitLine& u) {
         }
         return;
       }
-      raw(out, u);
+      if (!raw(out, u)) return;
       // A host command with its own F changes the firmware's modal feed (a comment does not: the
       // engine's header, full of them, may arrive late).
       if (l.text.substr(0, l.text.find(';')).find('F') != std::string_view::npos) words_.forget_feed();

@@ -11,6 +11,7 @@
 
 #include "maam/fixtures/sample_shapes.hpp"
 #include "maam/gcode/gcode_executor.hpp"
+#include "maam/gcode/output_check.hpp"
 #include "maam/io/toolpath_gcode_reader.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "test_machines.hpp"
@@ -140,6 +141,19 @@ TEST(ToolpathGcodeReader, KeepsModalOrientationAndExtrusionAmounts) {
   EXPECT_EQ(r.read("G1 Z5").kind, ToolpathLineKind::relative_move);
 }
 
+// Fuzzing (fuzz/toolpath_gcode_converter_fuzz) found a line of axis words alone, the modal G1,
+// passed on unchanged: a firmware would move the machine axes by its part-frame numbers.
+TEST(ToolpathGcodeReader, LinesAFirmwareRunsAsMovesAreNotPassedOn) {
+  ToolpathGcodeReader r;
+  for (const char* line : {" X2.5111 Y-13.25 Z0.) E0.10231", "X10 Y10", "E5", "G1 X5 (a comment)", "(first) G0 X1",
+                           "G90 G1 X5", "N10 G1 X5"})
+    EXPECT_EQ(r.read(line).kind, ToolpathLineKind::malformed) << line;
+  for (const char* line : {"G53 G0 Z0", "M104 S200 (heat)", "F1200", "G28 X0 Y0", "M201 X3000 Y3000", "T1 ; tool",
+                           "; X10 Y10"})
+    EXPECT_EQ(r.read(line).kind, ToolpathLineKind::other) << line;
+  EXPECT_NEAR(r.position().norm(), 0.0, 1e-12) << "none of them moves the tip";
+}
+
 TEST(ToolpathGcode, WriterAndReaderRoundTrip) {
   const SampleModel dome = make_dome({});
   const PrintJob back = read_toolpath_gcode(dome_dialect());
@@ -223,6 +237,28 @@ TEST(ToolpathGcodeConverter, BadLinesBecomeCommentsAndTheRestIsConverted) {
   std::istringstream in(out);
   EXPECT_NO_THROW(execute_gcode(in, profile)) << out;
   EXPECT_EQ(c.report().notes.size(), 3u);  // two bad lines and the vertical-nozzle note
+}
+
+// Fuzzing found host lines the output check refuses (here a chunk cut inside a move line) passed on,
+// so the whole chunk failed as a planner bug: they become notes, what the converter writes passes.
+TEST(ToolpathGcodeConverter, HostLinesTheOutputCheckRefusesBecomeNotes) {
+  const MachineProfile profile = test::reference_machine();
+  ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
+  std::string out = c.convert("M83\n;LAYER:0\nG0 X0 Y0 Z0.2\nG1 X1 E0.1\nG1");
+  out += c.convert(" X2.5111 Y-13.25 Z0.) E0.10231\nT5\nG4 P1 (unclosed\nhello\nM92 Z400\nG91\nG1 Xinf\nG1 Z1\nG90\n");
+  const OutputCheck check = check_output_gcode(out, c.profile());
+  EXPECT_TRUE(check.ok()) << check.summary() << "\n" << out;
+  EXPECT_NE(out.find("; maam: layer 0: not passed on (tool T5: the machine has tools 0 to 1): T5\n"), std::string::npos);
+  EXPECT_NE(out.find("not passed on (a comment in parentheses does not close): G4 P1 (unclosed"), std::string::npos);
+  EXPECT_NE(out.find("\nM92 Z400\n"), std::string::npos) << "M92's Z is a parameter: passed on";
+  EXPECT_NE(out.find("\nG1 Z1\n"), std::string::npos) << "a relative move passes through";
+  std::size_t not_passed = 0, not_used = 0;
+  for (const ConverterNote& n : c.report().notes) {
+    not_passed += n.message.starts_with("not passed on");
+    not_used += n.message.starts_with("not used");
+  }
+  EXPECT_EQ(not_passed, 3u) << "T5, the unclosed comment, hello";
+  EXPECT_EQ(not_used, 2u) << "the cut line's second half, G1 Xinf";
 }
 
 TEST(ToolpathGcodeConverter, AbsoluteExtrusionIsKeptAndSkippedSegmentsResetTheCounter) {

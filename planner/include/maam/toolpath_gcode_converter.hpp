@@ -146,7 +146,8 @@ class ToolpathGcodeConverter {
   void record_plan(const UnitWaypoints& waypoints, const PlanResult& plan_result,
                    const std::vector<FastCollisionChecker>& siblings);
   void write_unit(std::string& out, const UnitWaypoints& waypoints, const UnitPlan& unit_plan);
-  static void raw(std::string& out, const UnitLine& u);
+  //! The host's line unchanged, or a note when the output check refuses it; true when written.
+  bool raw(std::string& out, const UnitLine& u);
   //! Lines that are not moves: host commands, layer markers, malformed lines, G91 moves.
   void pass_through(std::string& out, const UnitLine& u);
   //! The host's ';TIME:' estimate noted; after Cura's ';End of Gcode' the planned print time.

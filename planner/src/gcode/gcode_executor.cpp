@@ -144,7 +144,9 @@ class Executor {
     if (first == 'M') {
       std::size_t j = i + 1;
       int m = 0;
-      while (j < s.size() && s[j] >= '0' && s[j] <= '9') m = m * 10 + (s[j++] - '0');
+      // Capped: a longer number (fuzzing found M1400000000000...) overflowed the int; it is no
+      // code read here either way.
+      while (j < s.size() && s[j] >= '0' && s[j] <= '9') m = std::min(m * 10 + (s[j++] - '0'), 100000);
       if (j == i + 1 || (j < s.size() && !gcode_space(s[j]) && !gcode_letter(s[j]))) return;
       if (m != 82 && m != 83 && m != 6 && !(m == 205 && marlin_)) return;
     } else if (first != 'G' && first != 'T' && !(gcode_letter(first) && (is_axis(first) || first == e_ || first == 'F'))) {

@@ -106,7 +106,7 @@ OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& pro
       problem(line_no, "a comment in parentheses does not close");
       continue;
     }
-    bool g92 = false, moves = false;
+    bool g92 = false, moves = false, parameters = false;
     // G28 X Y: home these axes; its axis words carry no number.
     const bool homing = std::any_of(words.begin(), words.end(), [](const Word& w) { return w.letter == 'G' && w.value == 28.0; });
     for (const Word& w : words) {
@@ -120,15 +120,20 @@ OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& pro
         if (v == 90.0) absolute = true;
         else if (v == 91.0) absolute = false;
         else if (v == 92.0 || v == 92.1) g92 = true;
+        else if (v == 10.0) parameters = true;
         else if (v == 0.0 || v == 1.0) motion = moves = true;
         else if (v == 2.0 || v == 3.0 || v == 28.0 || v == 53.0) motion = false;  // not ours to range-check
+      } else if (w.letter == 'M') {
+        parameters = true;
       } else if (w.letter == 'F' && !(v > 0.0)) {
         problem(line_no, fmt::format("feed F{} is not positive", w.text));
       } else if (w.letter == 'T' && &w == &words.front() && (v < 0.0 || v != std::floor(v) || v >= double(profile.tools.size()))) {
         problem(line_no, fmt::format("tool T{}: the machine has tools 0 to {}", w.text, profile.tools.size() - 1));
       }
     }
-    if (g92 || !absolute) continue;
+    // The axis letters of M codes and G10 are parameters, not positions (M92 Z400 steps/mm, M201
+    // X3000 accelerations, G10 tool offsets): a host's start code has them.
+    if (g92 || parameters || !absolute) continue;
     bool has_axis = false;
     for (const Word& w : words) {
       if (!w.value || !std::isfinite(*w.value) || w.letter == extruder) continue;

@@ -45,6 +45,45 @@ std::pair<char, int> command_of(std::string_view code) {
   return {c, n};
 }
 
+//! The code part without its parenthesised comments (an unclosed one runs to the end).
+std::string without_parenthesised(std::string_view code) {
+  std::string out;
+  for (std::size_t i = 0; i < code.size(); ++i) {
+    if (code[i] != '(') {
+      out += code[i];
+      continue;
+    }
+    const std::size_t close = code.find(')', i);
+    if (close == std::string_view::npos) break;
+    out += ' ';
+    i = close;
+  }
+  return out;
+}
+
+//! Whether a firmware runs the line as a G0/G1 move: a G0/G1 among its words (not in machine
+//! coordinates, G53), or axis words without a G or M word, a move in the modal G0/G1. Words up to
+//! a parse error count: the firmware may have read them.
+bool runs_as_move(std::string_view code) {
+  Words w;
+  (void)parse_gcode_words(code, w);
+  bool g01 = false, g53 = false;
+  for (int k = 0; k < w.g_count; ++k) {
+    g01 = g01 || w.g[std::size_t(k)] == 0.0 || w.g[std::size_t(k)] == 1.0;
+    g53 = g53 || w.g[std::size_t(k)] == 53.0;
+  }
+  if (g01) return !g53;
+  if (w.g_count > 0 || w.has('M') || w.has('T')) return false;
+  for (const char axis : {'X', 'Y', 'Z', 'A', 'B', 'C', 'U', 'V', 'W', 'E'})
+    if (w.has(axis)) return true;
+  return false;
+}
+
+//! For a line the reader does not read as a move but a firmware would run as one.
+constexpr const char* kUnreadMove =
+    "a move the dialect does not read (axis words without G0/G1, a line number, several G words, or a comment in "
+    "parentheses): passed on, its part-frame numbers would move the machine axes";
+
 std::string fixed(double v, int decimals) {
   std::string s = fmt::format("{:.{}f}", v, decimals);
   if (s.find('.') != std::string::npos) {
@@ -74,11 +113,16 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
     return finish(out);
   }
   const std::string_view code = code_part(body);
-  if (code.find('(') != std::string_view::npos) return finish(out);
+  // Lines this reader does not interpret pass through unchanged, except those a firmware would run
+  // as a move (fuzzing found a line of axis words alone, the modal G1, passed on in part-frame
+  // numbers; the output check refused it as a planner bug).
+  if (code.find('(') != std::string_view::npos)
+    return finish(runs_as_move(without_parenthesised(code)) ? malformed(out, kUnreadMove) : out);
   const auto [letter, number] = command_of(code);
   const bool motion = letter == 'G' && (number == 0 || number == 1);
   const bool modal = (letter == 'G' && (number == 90 || number == 91 || number == 92 || number == 2 || number == 3)) ||
                      (letter == 'M' && (number == 82 || number == 83)) || letter == 'T';
+  if (!motion && runs_as_move(code)) return finish(malformed(out, kUnreadMove));
   if (!motion && !modal) return finish(out);
 
   Words w;

@@ -3,19 +3,14 @@
 
 #include <gtest/gtest.h>
 
-#include <sstream>
 #include <string>
 
-#include "maam/fixtures/sample_shapes.hpp"
-#include "maam/gcode/gcode_writer.hpp"
-#include "maam/plan/planner.hpp"
+#include "dome_plans.hpp"
 
 namespace maam {
 namespace {
 
-MachineProfile shipped(const std::string& name) {
-  return load_machine_profile(std::string(MAAM_SOURCE_DIR) + "/machine_profiles/" + name + ".json");
-}
+using test::shipped_profile;
 
 //! The problem of a one-line program after a valid start, or "" when there is none.
 std::string problem_of(const std::string& line, const MachineProfile& profile) {
@@ -26,24 +21,15 @@ std::string problem_of(const std::string& line, const MachineProfile& profile) {
 TEST(OutputCheck, EveryShippedProfilesPlanPasses) {
   for (const char* name : {"reference_platform_bc", "trunnion_ac_linuxcnc", "linuxcnc_tcp_trunnion_ac",
                            "linuxcnc_table_c_head_b", "head_cb_rs274", "rrf_table_c_head_a", "marlin_head_ca_limited"}) {
-    const MachineProfile profile = shipped(name);
-    DomeOptions dome;
-    dome.layers = 3;
-    SampleModel model = make_dome(dome);
-    for (Layer& layer : model.job.layers)
-      for (Toolpath& p : layer.toolpaths)
-        for (Waypoint& w : p.waypoints) w.thickness_mm = 0.4;
-    std::ostringstream out;
-    write_gcode(out, plan(model.job, profile, PlannerSettings::from_profile(profile)).trajectory, profile,
-                {"a header comment (with parentheses) is not read"});
-    const OutputCheck c = check_output_gcode(out.str(), profile);
+    const test::WrittenPlan w = test::plan_and_write_dome(name, 3, {"a header comment (with parentheses) is not read"});
+    const OutputCheck c = check_output_gcode(w.gcode, w.profile);
     EXPECT_TRUE(c.ok()) << name << ": " << c.summary();
     EXPECT_GT(c.moves, 1000u) << name;
   }
 }
 
 TEST(OutputCheck, NumbersAFirmwareCannotReadAreFound) {
-  const MachineProfile p = shipped("reference_platform_bc");
+  const MachineProfile p = shipped_profile("reference_platform_bc");
   EXPECT_EQ(problem_of("G1 X1 Y2 E0.1", p), "");
   EXPECT_EQ(problem_of("G1 Xnan Y2 E0.1", p), "Xnan is not a finite number");
   EXPECT_EQ(problem_of("G1 X1 Y-inf", p), "Y-inf is not a finite number");
@@ -58,7 +44,7 @@ TEST(OutputCheck, NumbersAFirmwareCannotReadAreFound) {
 }
 
 TEST(OutputCheck, AxisWordsMustStayWithinTheMachinesTravel) {
-  const MachineProfile p = shipped("trunnion_ac_linuxcnc");
+  const MachineProfile p = shipped_profile("trunnion_ac_linuxcnc");
   ASSERT_FALSE(p.rotary[0].continuous);
   ASSERT_TRUE(p.rotary[1].continuous);
   const double x_max = p.linear[0].max_mm;
@@ -76,8 +62,19 @@ TEST(OutputCheck, AxisWordsMustStayWithinTheMachinesTravel) {
   EXPECT_NE(problem_of("X900", p).find("outside"), std::string::npos);
 }
 
+// A host's start code sets the firmware's limits with axis letters (the converter passes it on):
+// they are not positions.
+TEST(OutputCheck, AxisLettersOfMCodesAndG10AreParameters) {
+  const MachineProfile p = shipped_profile("reference_platform_bc");
+  EXPECT_EQ(problem_of("M92 X80 Y80 Z400 E93", p), "") << "steps per mm";
+  EXPECT_EQ(problem_of("M201 X3000 Y3000 Z100", p), "") << "accelerations";
+  EXPECT_EQ(problem_of("G10 P0 X900 Y0 Z-5", p), "") << "tool offsets";
+  EXPECT_NE(problem_of("G1 X900", p).find("outside the axis's travel"), std::string::npos);
+  EXPECT_NE(problem_of("X900", p).find("outside the axis's travel"), std::string::npos);
+}
+
 TEST(OutputCheck, ToolsMustBeTheMachines) {
-  const MachineProfile p = shipped("reference_platform_bc");
+  const MachineProfile p = shipped_profile("reference_platform_bc");
   ASSERT_EQ(p.tools.size(), 2u);
   EXPECT_EQ(problem_of("T1", p), "");
   EXPECT_EQ(problem_of("T2", p), "tool T2: the machine has tools 0 to 1");
@@ -86,14 +83,14 @@ TEST(OutputCheck, ToolsMustBeTheMachines) {
 }
 
 TEST(OutputCheck, TipWordsOfATcpDialectAreNotMachineAxes) {
-  const MachineProfile p = shipped("linuxcnc_tcp_trunnion_ac");
+  const MachineProfile p = shipped_profile("linuxcnc_tcp_trunnion_ac");
   ASSERT_EQ(p.dialect, Dialect::tcp);
   EXPECT_EQ(problem_of("G1 X900 A0 C0", p), "");
   EXPECT_NE(problem_of("G1 X1 A-121 C0", p).find("outside the axis's range"), std::string::npos);
 }
 
 TEST(OutputCheck, TheSummaryNamesTheFirstLineAndCountsTheRest) {
-  const MachineProfile p = shipped("reference_platform_bc");
+  const MachineProfile p = shipped_profile("reference_platform_bc");
   const OutputCheck c = check_output_gcode("G90\nG1 X1 Fnan\nG1 X2 F0\nT7\n", p);
   EXPECT_EQ(c.problem_count, 3u);
   EXPECT_EQ(c.summary(), "line 2 (G1 X1 Fnan): Fnan is not a finite number (and 2 more problems)");

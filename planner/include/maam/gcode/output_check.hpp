@@ -30,8 +30,9 @@ struct OutputCheck {
 };
 
 //! Axis ranges hold for the machine axes a profile writes (not the tip words of a TCP dialect)
-//! under G90, within half a unit of the written precision; G91 moves and G92 lines are not
-//! positions. Comments (after ';', in parentheses) are not read.
+//! under G90, within half a unit of the written precision; G91 moves, G92 lines and the axis
+//! letters of M codes and G10 (parameters) are not positions. Comments (after ';', in
+//! parentheses) are not read.
 OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& profile);
 
 //! Thrown when written G-code fails the check: a planner bug, not the user's input.
