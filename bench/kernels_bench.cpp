@@ -2,11 +2,20 @@
 //   build/maam-bench-kernels [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 
+#include "maam/fixtures/sample_shapes.hpp"
+#include "maam/gcode/gcode_executor.hpp"
+#include "maam/gcode/gcode_writer.hpp"
 #include "maam/machine/kinematics.hpp"
 #include "maam/machine/machine_profile.hpp"
 #include "maam/plan/candidate_graph.hpp"
+#include "maam/plan/planner.hpp"
 #include "maam/plan/singularity.hpp"
 
 namespace {
@@ -79,5 +88,45 @@ void BM_SingularRuns(benchmark::State& state) {
 BENCHMARK(BM_SingularRuns);
 
 }  // namespace
+
+//! The re-reader over the G-code of a long helical print (the report's "re-read" stage).
+void BM_ExecuteGcode(benchmark::State& state) {
+  static const maam::MachineProfile profile =
+      maam::load_machine_profile(MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json");
+  const int lines = int(state.range(0));
+  std::string gcode = "G90\nM83\nG94\n";
+  char line[160];
+  for (int i = 0; i < lines; ++i) {
+    const double a = 1e-3 * i;
+    const int n = std::snprintf(line, sizeof line, "G1 X%.4f Y%.4f Z%.4f B%.4f C%.4f E0.01234 F1200.000\n",
+                                20 * std::cos(a), 20 * std::sin(a), 30.0 + 1e-4 * i, 10 * std::sin(a), 57.3 * a);
+    gcode.append(line, std::size_t(n));
+  }
+  for (auto _ : state) {
+    std::istringstream in(gcode);
+    benchmark::DoNotOptimize(maam::execute_gcode(in, profile));
+  }
+  state.SetItemsProcessed(state.iterations() * lines);
+}
+BENCHMARK(BM_ExecuteGcode)->Arg(300000)->Unit(benchmark::kMillisecond);
+
+//! The writer over the planned dome sample (the report's "write" stage), into a file as in real use.
+void BM_WriteGcode(benchmark::State& state) {
+  static const maam::MachineProfile profile =
+      maam::load_machine_profile(MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json");
+  maam::SampleModel model = maam::make_dome({});
+  for (maam::Layer& layer : model.job.layers)
+    for (maam::Toolpath& p : layer.toolpaths)
+      for (maam::Waypoint& w : p.waypoints) w.thickness_mm = 0.4;
+  const maam::MachineTrajectory trajectory =
+      maam::plan(model.job, profile, maam::PlannerSettings::from_profile(profile)).trajectory;
+  std::size_t segments = 0;
+  for (auto _ : state) {
+    std::ofstream out("/dev/null", std::ios::binary);
+    segments = maam::write_gcode(out, trajectory, profile, {}).extruding_segments;
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations() * segments));
+}
+BENCHMARK(BM_WriteGcode)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -259,6 +258,15 @@ TEST(GcodeExecutor, CommentsAndUnknownCommandsAreIgnored) {
   EXPECT_NEAR(s.print_time_s, 1.5, 1e-12);
 }
 
+// Fuzzing (fuzz/gcode_executor_fuzz) found the M number read into an int that overflowed.
+TEST(GcodeExecutor, LongMCodeNumbersDoNotOverflow) {
+  const MachineProfile m = reference_machine(Dialect::rs274);
+  const ExecutionStats s =
+      run("M82\nG1 X1 E1 F600\nM1400000000000086789368819015420\nM830000000000000000083\nG1 X5 E1\n", m);
+  EXPECT_EQ(s.extruding_segments, 1u);
+  EXPECT_NEAR(s.filament_mm, 1.0, 1e-12) << "the long code is not M83: E stays absolute";
+}
+
 TEST(GcodeExecutor, ModalStateAndAbsentWords) {
   const MachineProfile m = reference_machine(Dialect::rs274);
   // Absolute E until M83; F and the untouched axes are modal; lines of axis words alone continue
@@ -303,10 +311,8 @@ TEST(GcodeExecutor, ToolOffsetMovesTheTip) {
   EXPECT_NEAR(s.segments[0].to_mm.x(), 41.0, 1e-12);
 }
 
-TEST(GcodeExecutor, ReadsManyLinesQuickly) {
-#ifndef NDEBUG
-  GTEST_SKIP() << "timing is meaningful in optimised builds only";
-#endif
+TEST(GcodeExecutor, ReadsEveryLineOfALongFile) {
+  // Its speed is measured by bench/kernels_bench.cpp (BM_ExecuteGcode), not here.
   const MachineProfile m = reference_machine(Dialect::rs274);
   std::string gcode = "G90\nM83\nG94\n";
   gcode.reserve(300000 * 80);
@@ -318,14 +324,10 @@ TEST(GcodeExecutor, ReadsManyLinesQuickly) {
     gcode.append(line, std::size_t(n));
   }
   std::istringstream in(gcode);
-  // Processor time, not wall time: other builds share this machine.
-  const std::clock_t t0 = std::clock();
   const ExecutionStats s = execute_gcode(in, m);
-  const double seconds = double(std::clock() - t0) / CLOCKS_PER_SEC;
-  std::printf("re-read %zu lines in %.3f s of CPU\n", s.lines, seconds);
+  EXPECT_EQ(s.lines, 300003u);
   EXPECT_EQ(s.extruding_segments, 300000u);
-  // Budget 0.15 s; twice that here for slower CI machines.
-  EXPECT_LT(seconds, 0.3);
+  EXPECT_NEAR(s.filament_mm, 300000 * 0.01234, 1e-6);
 }
 
 TEST(GcodeExecutor, IgnoresHomingWordsWithoutNumbers) {

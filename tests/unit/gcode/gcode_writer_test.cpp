@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <charconv>
-#include <ctime>
+#include <algorithm>
 #include <clocale>
 #include <cmath>
 #include <cstdio>
@@ -560,27 +560,15 @@ TEST(GcodeWriter, LargeReorientationRisesToSafeZ) {
   EXPECT_TRUE(turned_high);
 }
 
-TEST(GcodeWriter, WritesManySegmentsQuickly) {
-#ifndef NDEBUG
-  GTEST_SKIP() << "timing is meaningful in optimised builds only";
-#endif
+TEST(GcodeWriter, WritesEverySegmentOfALargeTrajectory) {
+  // Its speed is measured by bench/kernels_bench.cpp (BM_WriteGcode), not here.
   const MachineProfile m = reference_machine(Dialect::rs274);
   const MachineTrajectory traj = random_walk(m, 23, 30, 10000);
-  // A file, as in real use: an ostringstream would time its own reallocations of 20 MB.
-  const std::string file = testing::TempDir() + "maam_writer_speed.gcode";
-  std::ofstream out(file, std::ios::binary);
-  // Processor time, not wall time: other builds share this machine.
-  const std::clock_t t0 = std::clock();
+  std::ostringstream out;
   const WriteStats stats = write_gcode(out, traj, m, {});
-  out.flush();
-  const double seconds = double(std::clock() - t0) / CLOCKS_PER_SEC;
-  std::printf("wrote %zu segments, %lld bytes in %.3f s of CPU\n", stats.extruding_segments,
-              static_cast<long long>(out.tellp()), seconds);
-  out.close();
-  std::remove(file.c_str());
   EXPECT_EQ(stats.extruding_segments, 30u * 9999u);
-  // Budget 0.15 s; twice that here for slower CI machines.
-  EXPECT_LT(seconds, 0.3);
+  const std::string text = out.str();
+  EXPECT_EQ(stats.lines, std::size_t(std::count(text.begin(), text.end(), '\n')));
 }
 
 }  // namespace
