@@ -76,16 +76,19 @@ json executed_json(const Conversion& c, const MachineProfile& profile) {
   return executed;
 }
 
-json report_of(const Conversion& c, const MachineProfile& profile, const PlannerSettings& settings,
-               const std::string& source_name, const HostSettings& host, const std::string& program,
-               const std::string& command_line, const char* source_key = "file") {
+json report_of(const Conversion& c, const ToolpathGcodeReportContext& context) {
+  const MachineProfile& profile = *context.profile;
+  const PlannerSettings& settings = context.settings;
+  const HostSettings& host = context.host;
   const ConverterReport& r = c.run.report;
   json notes = json::array();
   for (const ConverterNote& n : r.notes) notes.push_back({{"line", n.line}, {"message", n.message}});
   json report;
-  report["program"] = {{"name", program}, {"version", version()}};
-  if (!command_line.empty()) report["program"]["command_line"] = command_line;
-  report["input"] = {{source_key, source_name}, {"dialect", "part-frame tool-vector G-code"}, {"lines", r.lines}};
+  report["program"] = {{"name", context.program}, {"version", version()}};
+  if (!context.command_line.empty()) report["program"]["command_line"] = context.command_line;
+  report["input"] = {{context.source_is_slice ? "slice" : "file", context.source_name},
+                     {"dialect", "part-frame tool-vector G-code"},
+                     {"lines", r.lines}};
   if (!host.empty()) {
     const Vec3 o = host_offset_mm(host, profile);
     report["input"]["host"] = {{"settings", describe_host_settings(host, profile)},
@@ -193,7 +196,13 @@ PipelineResult run_toolpath_gcode_pipeline(const PipelineOptions& options) {
     other = convert(text, profile, other_settings, std::nullopt, {}, host, options.report_html && options.baseline_output);
   }
   const OutputCheck output_check = require_valid_output(main.run.gcode, profile);
-  json report = report_of(main, profile, settings, options.input.string(), host, "maam-plan", options.command_line);
+  ToolpathGcodeReportContext context;
+  context.profile = &profile;
+  context.settings = settings;
+  context.host = host;
+  context.source_name = options.input.string();
+  context.command_line = options.command_line;
+  json report = report_of(main, context);
   report["output_check"] = output_check_json(output_check);
   Conversion* planned = &main;
   Conversion* base = other ? &*other : nullptr;
@@ -221,7 +230,12 @@ ToolpathGcodeRun convert_toolpath_gcode_file(const std::string& text, const Mach
                                              const std::function<void(double share)>& progress,
                                              const HostSettings& host) {
   Conversion c = convert(text, profile, settings, std::move(collision), progress, host, false);
-  c.run.report_json = report_of(c, profile, settings, source_name, host, "maam-plan", {}).dump(2);
+  ToolpathGcodeReportContext context;
+  context.profile = &profile;
+  context.settings = settings;
+  context.host = host;
+  context.source_name = source_name;
+  c.run.report_json = report_of(c, context).dump(2);
   return std::move(c.run);
 }
 
@@ -239,8 +253,7 @@ ToolpathGcodeReport report_toolpath_gcode(ConvertedGcode planned, std::optional<
     other->run.report = std::move(baseline->report);
     reread(*other, profile);
   }
-  json report = report_of(main, profile, context.settings, context.source_name, context.host, context.program,
-                          context.command_line, context.source_is_slice ? "slice" : "file");
+  json report = report_of(main, context);
   compare(report, main, other ? &*other : nullptr, profile);
   ToolpathGcodeReport result;
   result.json = report.dump(2);

@@ -80,7 +80,7 @@ struct ConvertedGcode {
   ConverterReport report;                 //!< printed_ends kept, for the page's places
 };
 struct ToolpathGcodeReportContext {
-  const MachineProfile* profile = nullptr;  //!< as the converter applied it (ToolpathGcodeConverter::profile)
+  const MachineProfile* profile = nullptr;  //!< the machine; re-reads use it (the plugin: its converter's)
   PlannerSettings settings;
   HostSettings host;
   std::string source_name;                //!< the report's input file, or the slice's engine uuid
