@@ -255,7 +255,7 @@ json waypoints_json(const PrintJob& job, const PlanSummary& summary) {
 }
 
 json singular_section(const PrintJob& job, const PlanSummary& summary) {
-  return singular_json(summary.singular_waypoints, summary.singular_runs,
+  return singular_json(summary.singular_waypoints, summary.rate_shaped_waypoints, summary.singular_runs,
                        [&](std::size_t layer) { return json(job.layers[layer].name); }, "first_id", "last_id");
 }
 
@@ -403,6 +403,7 @@ PlannerSettings planner_settings(const PipelineOptions& options, const MachinePr
       throw InputError("--target-speed", fmt::format("{} mm/s is outside the profile's tip-speed band [{}, {}] mm/s",
                                                      v, profile.tip_speed_min_mm_s, profile.tip_speed_max_mm_s));
     settings.target_speed_mm_s = v;
+    settings.singular_axis_rate = singular_axis_rate_settings(profile, v);
   }
   return settings;
 }

@@ -375,6 +375,7 @@ void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const P
   for (const BreakRecord& b : plan_result.summary.breaks)
     report_.break_list.push_back({layer, line_of(b.waypoint_id), b.tip_speed_mm_s});
   report_.singular_waypoints += plan_result.summary.singular_waypoints;
+  report_.rate_shaped_waypoints += plan_result.summary.rate_shaped_waypoints;
   for (const SingularRunRecord& r : plan_result.summary.singular_runs)
     report_.singular_runs.push_back({layer, line_of(r.first_id), line_of(r.last_id), r.kind});
   if (!collision_checker_) return;

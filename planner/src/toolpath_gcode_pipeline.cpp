@@ -132,7 +132,7 @@ json report_of(const Conversion& c, const ToolpathGcodeReportContext& context) {
     breaks.push_back({{"layer", b.layer}, {"line", b.waypoint_id}, {"tip_speed_mm_s", b.tip_speed_mm_s}});
   report["break_list"] = std::move(breaks);
   report["singular_waypoints"] = r.singular_waypoints;
-  report["singular"] = singular_json(r.singular_waypoints, r.singular_runs,
+  report["singular"] = singular_json(r.singular_waypoints, r.rate_shaped_waypoints, r.singular_runs,
                                      [](std::size_t layer) { return json(layer); }, "first_line", "last_line");
   report["travels"] = r.travels;
   report["notes"] = notes;

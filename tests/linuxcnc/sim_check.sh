@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # One short slice under LinuxCNC's own trajectory planner, sampled every servo period: the dome
-# for trunnion_ac_linuxcnc, lines 3900-4399 (flat lines, then rotary-heavy ones near the C axis),
-# at K=1. Checks: the controller ran every line in order without an error; the executor's model of
-# its planner predicts each line's time (p95 within 10%) and the slice's (within 5%); no extruding
-# line left the profile's tip speed band. The speed figures are printed for bench/RESULTS.md.
+# for trunnion_ac_linuxcnc and linuxcnc_tcp_trunnion_ac, lines 6000-6499 (passes near the pole of
+# an upper layer, where C turns most), at K=1. Checks: the controller ran every line in order
+# without an error; the executor's model of its planner predicts each line's time (p95 within
+# 10%) and the slice's (within 5%); no extruding line left the profile's tip speed band; the
+# lines' tip speed p5 is at least 0.6 x the target (the dome's hardest lines; the whole dome's
+# 0.75 x is measured in bench/RESULTS.md). The speed figures are printed for bench/RESULTS.md.
 #   sim_check.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build="$(cd "$1" && pwd)"; src="$(cd "$2" && pwd)"
@@ -24,7 +26,7 @@ check_profile() {
   mkdir "$name" && cd "$name"
   "$build/maam-plan" --input "$build/samples/dome/waypoint" --machine "$profile" --output dome.gcode \
     --no-collision --no-compare --quiet 2> plan.err || fail "$name: maam-plan: $(tail -2 plan.err)"
-  python3 "$sim/gcode_window.py" dome.gcode window.ngc --first 3900 --count 500
+  python3 "$sim/gcode_window.py" dome.gcode window.ngc --first 6000 --count 500
   MAAM_SIM_PROFILE="$profile" MAAM_SIM_TIMEOUT=300 "$sim/run_sim.sh" window.ngc run 2> sim.err \
     || fail "$name: the simulation did not finish cleanly: $(tail -5 sim.err)"
   [ "$(json run/summary.json "d['summary']['lines_non_decreasing'] and d['summary']['overrun_lines'] == 0")" = True ] \
@@ -40,6 +42,8 @@ check_profile() {
   [ "$(json cmp.json "d['model_total_error'] <= 0.05")" = True ] \
     || fail "$name: the model's time for the slice is off by $(json cmp.json "d['model_total_error']")"
   [ "$(json cmp.json "d['out_of_band']")" = "[]" ] || fail "$name: lines outside the band: $(json cmp.json "d['out_of_band'][:10]")"
+  [ "$(json cmp.json "d['p5_over_target'] >= 0.6")" = True ] \
+    || fail "$name: the lines' tip speed p5 is only $(json cmp.json "d['p5_over_target']") x the target"
   echo "$name: LinuxCNC ran $(json cmp.json "d['lines']") lines in $(json cmp.json "d['machine_s']") s (planned $(json cmp.json "d['planned_s']") s," \
        "x$(json cmp.json "d['machine_over_planned']")); the model: $(json cmp.json "d['model_s']") s," \
        "per line p50/p95 error $(json cmp.json "d['model_line_error_p50']")/$(json cmp.json "d['model_line_error_p95']")"

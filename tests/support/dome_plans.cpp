@@ -13,8 +13,12 @@ MachineProfile shipped_profile(const std::string& name) {
 }
 
 WrittenPlan plan_and_write_dome(const std::string& machine, int layers, const std::vector<std::string>& header) {
+  return plan_and_write_dome(shipped_profile(machine), layers, header);
+}
+
+WrittenPlan plan_and_write_dome(const MachineProfile& profile, int layers, const std::vector<std::string>& header) {
   WrittenPlan w;
-  w.profile = shipped_profile(machine);
+  w.profile = profile;
   DomeOptions dome;
   dome.layers = layers;
   SampleModel model = make_dome(dome);

@@ -22,5 +22,7 @@ struct WrittenPlan {
 //! `layers` layers of the dome, every waypoint 0.4 mm thick, planned with the profile's own
 //! settings and written with `header`.
 WrittenPlan plan_and_write_dome(const std::string& machine, int layers, const std::vector<std::string>& header = {});
+//! The same for a profile given whole (a shipped one with a field changed).
+WrittenPlan plan_and_write_dome(const MachineProfile& profile, int layers, const std::vector<std::string>& header = {});
 
 }  // namespace maam::test

@@ -47,6 +47,7 @@ struct ConverterReport {
   std::vector<BreakRecord> break_list;    //!< layer: the ';LAYER:' number (0 before the first); id: input line
   std::size_t travels = 0;
   std::size_t singular_waypoints = 0;
+  std::size_t rate_shaped_waypoints = 0;  //!< nozzles turned to keep the singular axis's rate
   std::vector<SingularRunRecord> singular_runs;  //!< layer: the ';LAYER:' number; ids: input lines of the ends
   //! Extruding moves not printed: the input line, why, and the move's target (part frame).
   std::vector<SkippedWaypoint> not_printed;

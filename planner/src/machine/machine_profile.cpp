@@ -505,7 +505,8 @@ void read_tools(const Field& root, MachineProfile& m) {
 }
 
 void read_planner(const Field& p, MachineProfile& m) {
-  p.only_keys({"singular_angle_deg", "tip_speed_band_mm_s", "target_speed_mm_s", "tip_clearance_mm"});
+  p.only_keys({"singular_angle_deg", "tip_speed_band_mm_s", "target_speed_mm_s", "tip_clearance_mm",
+               "singular_axis_tolerance_deg"});
   const double singular_deg = p["singular_angle_deg"].number_or(rad_to_deg(m.singular_angle_rad), Bound::positive);
   if (singular_deg >= 90.0)
     p["singular_angle_deg"].fail("must be below 90 [deg], got " + format_number(singular_deg));
@@ -518,6 +519,12 @@ void read_planner(const Field& p, MachineProfile& m) {
                                 format_number(m.tip_speed_min_mm_s) + ", " + format_number(m.tip_speed_max_mm_s) +
                                 "] mm/s (" + p["tip_speed_band_mm_s"].path() + "); choose a speed inside it");
   m.tip_clearance_mm = p["tip_clearance_mm"].number_or(m.tip_clearance_mm, Bound::non_negative);
+  const Field tolerance = p["singular_axis_tolerance_deg"];
+  const double tolerance_deg = tolerance.number_or(0.0, Bound::non_negative);
+  if (tolerance_deg > 45.0)
+    tolerance.fail("must be at most 45 [deg], got " + format_number(tolerance_deg) +
+                   "; a few degrees (e.g. the singular angle) keep the nozzle near the orientation asked for");
+  m.singular_axis_tolerance_rad = deg_to_rad(tolerance_deg);
 }
 
 void read_extrusion(const Field& e, MachineProfile& m) {

@@ -43,6 +43,9 @@ void describe_values(const MachineProfile& m, std::string& out) {
   line(fmt::format("planner: singular angle {:g} deg, tip-speed band [{:g}, {:g}] mm/s, target {:g} mm/s, tip clearance {:g} mm",
                    rad_to_deg(m.singular_angle_rad), m.tip_speed_min_mm_s, m.tip_speed_max_mm_s, m.target_speed_mm_s,
                    m.tip_clearance_mm));
+  if (m.singular_axis_tolerance_rad > 0.0)
+    line(fmt::format("planner: nozzle axes turned up to {:g} deg about the singular direction to keep its axis's rate",
+                     rad_to_deg(m.singular_axis_tolerance_rad)));
   line(fmt::format("extrusion: filament {:g} mm, multiplier {:g}, default width {:g} mm, thickness [{:g}, {:g}] mm",
                    m.filament_diameter_mm, m.extrusion_multiplier, m.default_width_mm, m.thickness_min_mm,
                    m.thickness_max_mm));

@@ -17,6 +17,20 @@ PlannerSettings PlannerSettings::from_profile(const MachineProfile& profile) {
   PlannerSettings s;
   s.singular_angle_rad = profile.singular_angle_rad;
   s.target_speed_mm_s = profile.target_speed_mm_s;
+  s.singular_axis_rate = singular_axis_rate_settings(profile, profile.target_speed_mm_s);
+  return s;
+}
+
+SingularAxisRateSettings singular_axis_rate_settings(const MachineProfile& profile, double target_speed_mm_s) {
+  SingularAxisRateSettings s;
+  if (!(profile.singular_axis_tolerance_rad > 0.0) || !(target_speed_mm_s > 0.0)) return s;
+  // The singular axis turns at most at its top speed while the tip runs at the target speed; a
+  // controller that stops after every line that turns it holds a turn of a t^2 / 2 per line.
+  const RotaryAxis& axis = profile.rotary[std::size_t(profile.chain().singular_axis())];
+  const double v = target_speed_mm_s;
+  s.tolerance_rad = profile.singular_axis_tolerance_rad;
+  s.max_rad_per_mm = axis.max_speed_rad_s / v;
+  if (profile.controller == Controller::linuxcnc) s.max_rad_per_mm2 = axis.max_accel_rad_s2 / (2.0 * v * v);
   return s;
 }
 
@@ -154,6 +168,14 @@ class Planner {
     } else {
       const auto runs = process_singular_runs(orientation, model_.chain(), settings_.singular_angle_rad,
                                               machine_rotary_[std::size_t(sa)]);
+      singular_hint_.assign(n, machine_rotary_[std::size_t(sa)]);
+      if (settings_.singular_axis_rate.enabled()) {
+        std::vector<Vec3> tips(n);
+        for (std::size_t i = 0; i < n; ++i) tips[i] = path.waypoints[i].position_mm;
+        result_.summary.rate_shaped_waypoints +=
+            shape_singular_axis_rate(orientation, tips, model_.chain(), settings_.singular_axis_rate,
+                                     machine_rotary_[std::size_t(sa)], singular_hint_);
+      }
       std::vector<bool> processed(n, false);
       for (const SingularRun& run : runs) {
         result_.summary.singular_runs.push_back(
@@ -201,7 +223,6 @@ class Planner {
   //! Every waypoint's IK candidates for its own orientation, in the scratch columns.
   void fill_columns(const Toolpath& path, const std::vector<Vec3>& orientation, int tool) {
     const std::size_t n = path.waypoints.size();
-    const int sa = model_.chain().singular_axis();
     if (columns_.size() < n) columns_.resize(n);  // reused across toolpaths: no allocation per waypoint
     if (directions_.size() < n) directions_.resize(n);
     skipped_.assign(n, false);
@@ -211,8 +232,7 @@ class Planner {
       CandidateColumn& column = columns_[i];
       column.clear();
       directions_[i].assign(1, orientation[i]);
-      model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, machine_rotary_[std::size_t(sa)], 0,
-                        column);
+      model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, singular_hint_[i], 0, column);
       node_free_[i].assign(column.size(), -1);
       result_.summary.nodes += column.size();
     }
@@ -550,6 +570,8 @@ class Planner {
   std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
   CandidateColumn variant_scratch_;       //!< one variant's IK candidates
   std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision
+  //! Per waypoint of the toolpath: the singular axis's value where its nozzle axis leaves it open.
+  std::vector<double> singular_hint_;
   std::vector<bool> force_break_;         //!< the edge into this waypoint collides: break before it
   //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,
   //! not bools: the checks may fill them from several threads.

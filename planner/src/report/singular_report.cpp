@@ -2,7 +2,8 @@
 
 namespace maam {
 
-nlohmann::ordered_json singular_json(std::size_t singular_waypoints, const std::vector<SingularRunRecord>& runs,
+nlohmann::ordered_json singular_json(std::size_t singular_waypoints, std::size_t rate_shaped_waypoints,
+                                     const std::vector<SingularRunRecord>& runs,
                                      const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
                                      const char* first_name, const char* last_name) {
   using json = nlohmann::ordered_json;
@@ -14,6 +15,7 @@ nlohmann::ordered_json singular_json(std::size_t singular_waypoints, const std::
   json list = json::array();  // compact rows
   for (const SingularRunRecord& r : runs) list.push_back({layer(r.layer), r.first_id, r.last_id, to_string(r.kind)});
   return {{"waypoints", singular_waypoints},
+          {"rate_shaped_waypoints", rate_shaped_waypoints},
           {"runs", runs.size()},
           {"by_kind", by_kind},
           {"list_columns", {"layer", first_name, last_name, "kind"}},

@@ -118,5 +118,38 @@ TEST(ControllerTiming, LinuxcncProfilesWriteFeedsTheirControllerHolds) {
   }
 }
 
+//! The 5th percentile of the extruding lines' tip speeds on LinuxCNC's planner (the model).
+double controller_tip_speed_p5(const test::WrittenPlan& w) {
+  std::istringstream in(w.gcode);
+  ExecutionOptions keep;
+  keep.keep_moves = true;
+  const ExecutionStats stats = execute_gcode(in, w.profile, keep);
+  const std::vector<double> controller = linuxcnc_move_times(stats.executed_moves, w.profile);
+  std::vector<double> speed;
+  for (std::size_t i = 0; i < controller.size(); ++i)
+    if (stats.executed_moves[i].extruding && controller[i] > 0.0)
+      speed.push_back(stats.executed_moves[i].tip_length_mm / controller[i]);
+  EXPECT_GT(speed.size(), 1000u);
+  if (speed.empty()) return 0.0;
+  std::sort(speed.begin(), speed.end());
+  return speed[speed.size() / 20];
+}
+
+TEST(ControllerTiming, LinuxcncProfilesHoldThreeQuartersOfTheTargetSpeedNearThePole) {
+  // Near the pole C would turn faster than LinuxCNC holds at the target speed; the profiles let
+  // the planner turn nozzles about the C axis within a tolerance so that C's turn is spread out.
+  for (const char* name : {"trunnion_ac_linuxcnc", "linuxcnc_tcp_trunnion_ac", "linuxcnc_table_c_head_b"}) {
+    const MachineProfile profile = test::shipped_profile(name);
+    ASSERT_GT(profile.singular_axis_tolerance_rad, 0.0) << name;
+    const double shaped = controller_tip_speed_p5(test::plan_and_write_dome(profile, 8));
+    EXPECT_GE(shaped, 0.75 * profile.target_speed_mm_s) << name;
+    MachineProfile unshaped = profile;
+    unshaped.singular_axis_tolerance_rad = 0.0;
+    const double before = controller_tip_speed_p5(test::plan_and_write_dome(unshaped, 8));
+    EXPECT_LT(before, 0.75 * profile.target_speed_mm_s) << name << ": the dome no longer tests the shaping";
+    EXPECT_GT(shaped, before) << name;
+  }
+}
+
 }  // namespace
 }  // namespace maam

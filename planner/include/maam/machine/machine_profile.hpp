@@ -60,6 +60,9 @@ struct MachineProfile {
   double tip_speed_min_mm_s = 1.0;        //!< extrusion-bound tip speed band [mm/s]
   double tip_speed_max_mm_s = 25.0;
   double target_speed_mm_s = 20.0;        //!< planned tip speed, inside the band
+  //! How far the planner may turn a nozzle axis about the singular direction so the singular
+  //! axis turns no faster than holds the target speed; 0: never.
+  double singular_axis_tolerance_rad = 0.0;
 
   double filament_diameter_mm = 1.75;
   double extrusion_multiplier = 1.0;      //!< k of the paper's volume formula

@@ -12,6 +12,7 @@
 
 #include "maam/collision/collision.hpp"
 #include "maam/machine/machine_profile.hpp"
+#include "maam/plan/singular_axis_rate.hpp"
 #include "maam/plan/singularity.hpp"
 #include "maam/plan/smoothing.hpp"
 #include "maam/plan/time_budget.hpp"
@@ -34,6 +35,9 @@ struct PlannerSettings {
   double break_margin = 0.01;
   //! Baseline only: break between waypoints whose nozzle orientations differ by more than this.
   double baseline_break_angle_rad = deg_to_rad(15.0);
+  //! Singularity-aware only: the singular axis's rate kept by turning nozzles about the singular
+  //! direction within a tolerance (off unless the profile asks).
+  SingularAxisRateSettings singular_axis_rate;
   //! Where the rotary axes stand when the job starts (a G-code stream planned layer by layer
   //! continues from the previous layer's end) [rad]; the winding is kept.
   std::array<double, 2> start_rotary_rad{0.0, 0.0};
@@ -65,6 +69,10 @@ struct PlannerSettings {
   //! Profile values for the angle and speed.
   static PlannerSettings from_profile(const MachineProfile& profile);
 };
+
+//! The singular axis's rate shaping the profile asks for at this target tip speed (off when its
+//! tolerance is 0): the axis's top speed, and for LinuxCNC its acceleration per stop-bound line.
+SingularAxisRateSettings singular_axis_rate_settings(const MachineProfile& profile, double target_speed_mm_s);
 
 struct SingularRunRecord {
   std::size_t layer = 0;
@@ -115,6 +123,7 @@ struct PlanSummary {
   std::size_t toolpaths = 0;
   std::size_t waypoints_planned = 0;      //!< waypoints in the trajectory (resumed ones counted once)
   std::size_t singular_waypoints = 0;
+  std::size_t rate_shaped_waypoints = 0;  //!< nozzle axes turned to keep the singular axis's rate
   std::vector<SingularRunRecord> singular_runs;
   std::vector<BreakRecord> breaks;
   std::vector<SkippedWaypoint> not_printed;  //!< unreachable waypoints, with reasons
