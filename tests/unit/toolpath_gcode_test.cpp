@@ -245,13 +245,14 @@ TEST(ToolpathGcodeConverter, HostLinesTheOutputCheckRefusesBecomeNotes) {
   const MachineProfile profile = test::reference_machine();
   ToolpathGcodeConverter c(profile, PlannerSettings::from_profile(profile));
   std::string out = c.convert("M83\n;LAYER:0\nG0 X0 Y0 Z0.2\nG1 X1 E0.1\nG1");
-  out += c.convert(" X2.5111 Y-13.25 Z0.) E0.10231\nT5\nG4 P1 (unclosed\nhello\nM92 Z400\nG91\nG1 Xinf\nG1 Z1\nG90\n");
+  out += c.convert(" X2.5111 Y-13.25 Z0.) E0.10231\nT5\nG4 P1 (unclosed\nhello\nM92 Z400\nG91\nG1 Xinf\nG1 Z1\nG90\nM84 X Y E\n");
   const OutputCheck check = check_output_gcode(out, c.profile());
   EXPECT_TRUE(check.ok()) << check.summary() << "\n" << out;
   EXPECT_NE(out.find("; maam: layer 0: not passed on (tool T5: the machine has tools 0 to 1): T5\n"), std::string::npos);
   EXPECT_NE(out.find("not passed on (a comment in parentheses does not close): G4 P1 (unclosed"), std::string::npos);
   EXPECT_NE(out.find("\nM92 Z400\n"), std::string::npos) << "M92's Z is a parameter: passed on";
   EXPECT_NE(out.find("\nG1 Z1\n"), std::string::npos) << "a relative move passes through";
+  EXPECT_NE(out.find("\nM84 X Y E\n"), std::string::npos) << "motors off by axis: flags, passed on";
   std::size_t not_passed = 0, not_used = 0;
   for (const ConverterNote& n : c.report().notes) {
     not_passed += n.message.starts_with("not passed on");

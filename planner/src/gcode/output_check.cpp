@@ -107,10 +107,13 @@ OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& pro
       continue;
     }
     bool g92 = false, moves = false, parameters = false;
-    // G28 X Y: home these axes; its axis words carry no number.
-    const bool homing = std::any_of(words.begin(), words.end(), [](const Word& w) { return w.letter == 'G' && w.value == 28.0; });
+    // G28 X Y homes these axes and M84 X Y E disables their motors: their letters are flags,
+    // without a number. Elsewhere (G1 X) a letter without one is an error.
+    const bool flags = std::any_of(words.begin(), words.end(), [](const Word& w) {
+      return (w.letter == 'G' && w.value == 28.0) || (w.letter == 'M' && w.value);
+    });
     for (const Word& w : words) {
-      if (homing && w.text.empty()) continue;
+      if (flags && w.text.empty()) continue;
       if (!w.value || !std::isfinite(*w.value)) {
         problem(line_no, fmt::format("{}{} is not a finite number", w.letter, w.text));
         continue;

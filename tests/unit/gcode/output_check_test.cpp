@@ -41,6 +41,8 @@ TEST(OutputCheck, NumbersAFirmwareCannotReadAreFound) {
   EXPECT_EQ(problem_of("G1 X1 (Xnan in a comment) ; Fnan after a semicolon", p), "");
   EXPECT_EQ(problem_of("M117 Printing at 1 F0 in a message", p), "");
   EXPECT_EQ(problem_of("G28 X Y", p), "") << "homing names axes without numbers";
+  EXPECT_EQ(problem_of("M84 X Y E", p), "") << "motors off by axis, a host's end code";
+  EXPECT_EQ(problem_of("M18 E", p), "");
 }
 
 TEST(OutputCheck, AxisWordsMustStayWithinTheMachinesTravel) {
