@@ -10,6 +10,8 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 mode="${1:-build}"
 build_dir="${MAAM_BUILD_DIR:-build}"
+# Further CMake options, word-split (installer/sanitize.sh builds a sanitized copy with them).
+read -r -a cmake_args <<< "${MAAM_CMAKE_ARGS:-}"
 
 packages=(
   build-essential cmake ninja-build pkg-config
@@ -39,7 +41,7 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 [ "$mode" = deps ] && exit 0
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${cmake_args[@]}"
 cmake --build "$build_dir" --parallel "$(nproc)"
 
 case "$mode" in

@@ -213,6 +213,11 @@ case "$case_name" in
     grep -q '^; maam: planned print time' soak.gcode || fail "soak: the slice never reached its end code"
     [ "$(json soak.json "d['repeat']['differing_from_the_first']")" = 0 ] || fail "soak: answers differ between slices"
     read -r after10 after1000 < <(json soak.json "' '.join(str(d['repeat']['resident_kb_after_slice'][k]) for k in ('10', '1000'))")
+    if [ -n "${MAAM_SANITIZED:-}" ]; then
+      # AddressSanitizer keeps freed memory in quarantine: leaks are its leak checker's to find.
+      echo "soak: 1000 slices, each equal to the first; resident memory ($after10 kB after 10, $after1000 kB after 1000) not compared under the sanitizers"
+      exit 0
+    fi
     python3 -c "import sys; a, b = map(int, sys.argv[1:]); sys.exit(0 if 0 < a and b <= 1.10 * a else 1)" "$after10" "$after1000" \
       || fail "soak: resident memory $after10 kB after 10 slices, $after1000 kB after 1000"
     echo "soak: 1000 slices in $soak_s s, each equal to the first; plugin resident memory $after10 kB after 10, $after1000 kB after 1000"
