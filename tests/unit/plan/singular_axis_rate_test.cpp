@@ -66,6 +66,21 @@ SingularAxisRateSettings settings(double deg_per_mm, double tolerance_deg) {
   return s;
 }
 
+//! A raster at 5 mm from the pole, shaped with `s`: its orientations and singular axis values.
+struct Shaped {
+  Pass pass;
+  std::vector<Vec3> n;
+  std::vector<double> c;
+};
+Shaped shaped_pass(const SingularAxisRateSettings& s) {
+  Shaped out;
+  add_pass(out.pass, 5.0, false);
+  out.n = out.pass.normals;
+  out.c.resize(out.n.size());
+  shape_singular_axis_rate(out.n, out.pass.tips, reference_chain(), s, 0.0, out.c);
+  return out;
+}
+
 TEST(SingularAxisRate, OffLeavesEveryOrientation) {
   Pass pass;
   add_pass(pass, 5.0, false);
@@ -104,39 +119,27 @@ TEST(SingularAxisRate, SpreadsTheTurnPastThePoleWithinTheTolerance) {
 }
 
 TEST(SingularAxisRate, KeepsTheRateWhereTheToleranceAllows) {
-  Pass pass;
-  add_pass(pass, 5.0, false);
-  std::vector<Vec3> n = pass.normals;
-  std::vector<double> c(n.size());
-  shape_singular_axis_rate(n, pass.tips, reference_chain(), settings(6.0, 30.0), 0.0, c);
-  EXPECT_LE(max_rate(c, pass.tips, 0, n.size()), deg_to_rad(6.0) * (1.0 + 1e-9));
+  const Shaped r = shaped_pass(settings(6.0, 30.0));
+  EXPECT_LE(max_rate(r.c, r.pass.tips, 0, r.n.size()), deg_to_rad(6.0) * (1.0 + 1e-9));
 }
 
 TEST(SingularAxisRate, AccelerationBoundCountsShortSegmentsTighter) {
   // Per segment at most min(rate L, k L^2): on 0.5 mm segments k = 2 deg/mm^2 allows 0.5 deg,
   // half of what the rate alone would.
-  Pass pass;
-  add_pass(pass, 5.0, false);
-  std::vector<Vec3> n = pass.normals;
-  std::vector<double> c(n.size());
   SingularAxisRateSettings s = settings(2.0, 45.0);
   s.max_rad_per_mm2 = deg_to_rad(2.0);
-  shape_singular_axis_rate(n, pass.tips, reference_chain(), s, 0.0, c);
-  std::vector<double> free(n.size());
-  std::vector<Vec3> m = pass.normals;
-  shape_singular_axis_rate(m, pass.tips, reference_chain(), settings(2.0, 45.0), 0.0, free);
-  EXPECT_LT(max_rate(c, pass.tips, 0, n.size()), 0.75 * max_rate(free, pass.tips, 0, n.size()));
+  const Shaped bounded = shaped_pass(s);
+  const Shaped rate_only = shaped_pass(settings(2.0, 45.0));
+  const std::size_t n = bounded.n.size();
+  EXPECT_LT(max_rate(bounded.c, bounded.pass.tips, 0, n), 0.75 * max_rate(rate_only.c, rate_only.pass.tips, 0, n));
 }
 
 TEST(SingularAxisRate, WhereTheToleranceCannotKeepTheRateItStillHolds) {
-  Pass pass;
-  add_pass(pass, 5.0, false);
-  std::vector<Vec3> n = pass.normals;
-  std::vector<double> c(n.size());
-  shape_singular_axis_rate(n, pass.tips, reference_chain(), settings(0.5, 2.0), 0.0, c);
-  for (std::size_t i = 0; i < n.size(); ++i) EXPECT_LE(angle(n[i], pass.normals[i]), deg_to_rad(2.0) + 1e-9) << i;
-  const double before = max_rate(given_singular(pass.normals), pass.tips, 0, n.size());
-  const double after = max_rate(c, pass.tips, 0, n.size());
+  const Shaped r = shaped_pass(settings(0.5, 2.0));
+  const std::size_t n = r.n.size();
+  for (std::size_t i = 0; i < n; ++i) EXPECT_LE(angle(r.n[i], r.pass.normals[i]), deg_to_rad(2.0) + 1e-9) << i;
+  const double before = max_rate(given_singular(r.pass.normals), r.pass.tips, 0, n);
+  const double after = max_rate(r.c, r.pass.tips, 0, n);
   EXPECT_GT(after, deg_to_rad(0.5));  // not reachable with 2 deg
   EXPECT_LT(after, before);           // but spread as far as they allow
 }
