@@ -39,11 +39,13 @@ struct Bands {
   }
 
   //! The least factor >= 1 with which [first, last] is reachable (to 1 %); the reachable sets are
-  //! left for it. As the factor grows only the bands remain, and they are never empty.
+  //! left for it. As the factor grows only the bands remain, and they are never empty; 0 if even
+  //! a huge factor does not do (segments too short for any bound).
   double least_factor(std::size_t first, std::size_t last) {
     if (reachable(first, last, 1.0)) return 1.0;
     double feasible = 2.0;
-    while (!reachable(first, last, feasible)) feasible *= 2.0;
+    while (!reachable(first, last, feasible))
+      if ((feasible *= 2.0) > 1e30) return 0.0;
     double infeasible = feasible / 2.0;
     while (feasible / infeasible > 1.01) {
       const double mid = std::sqrt(feasible * infeasible);
@@ -100,7 +102,7 @@ std::size_t shape_singular_axis_rate(std::span<Vec3> orientations, std::span<con
     if (i + 1 == n) continue;
     const double length = (positions[i + 1] - positions[i]).norm();
     // A turn in place is the feed writer's to time: not bounded here.
-    if (length == 0.0) {
+    if (length < 1e-9) {
       b.step[i] = 2.0 * kPi;
       continue;
     }
@@ -116,10 +118,12 @@ std::size_t shape_singular_axis_rate(std::span<Vec3> orientations, std::span<con
     std::size_t last = first + 1;
     while (last + 1 < n && !is_corner(positions, last)) ++last;
     const double factor = b.least_factor(first, last);
+    if (factor == 0.0) return 0;
     std::fill(b.scale.begin() + std::ptrdiff_t(first), b.scale.begin() + std::ptrdiff_t(last), factor);
     first = last;
   }
   const double factor = b.least_factor(0, n - 1);
+  if (factor == 0.0) return 0;
 
   // Forward: as near the given value as the allowed turns and the rest of the path allow.
   std::size_t changed = 0;
