@@ -15,7 +15,8 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export MAAM_SANITIZED=1
 start=$(date +%s)
 # -O1 with line tables: a third of -O2 -g's build time on two cores, and reports still name lines.
+# Warnings are the normal build's to refuse: GCC 12 warns falsely inside std::regex under ASan.
 CXXFLAGS="-g1" MAAM_BUILD_DIR=build-asan \
-  MAAM_CMAKE_ARGS="-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DMAAM_SANITIZE=ON" \
+  MAAM_CMAKE_ARGS="-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -DMAAM_SANITIZE=ON -DMAAM_WERROR=OFF" \
   installer/setup.sh test 2>&1 | tee build-asan/sanitize.log
 echo "sanitize: the whole suite passed under ASan+UBSan in $(( $(date +%s) - start )) s" | tee -a build-asan/sanitize.log
