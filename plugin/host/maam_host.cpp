@@ -37,9 +37,13 @@ struct Part {
 };
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw std::runtime_error(path + ": cannot open");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // In one read into a string of the file's size: a slice's G-code is tens of MB.
+  std::string text(std::size_t(in.tellg()), '\0');
+  in.seekg(0);
+  if (!in.read(text.data(), std::streamsize(text.size()))) throw std::runtime_error(path + ": cannot read");
+  return text;
 }
 
 //! Cuts a whole file into header, start code, layers and end code, and orders the calls the way
@@ -75,34 +79,35 @@ std::vector<Part> split(const std::string& text, const std::string& style) {
       }
     }
   }
-  const std::string header = text.substr(0, at(header_end));
+  std::string header = text.substr(0, at(header_end));
   const std::size_t first_layer = layer_lines.empty() ? end_start : layer_lines.front();
-  const std::string start = text.substr(at(header_end), at(first_layer) - at(header_end));
+  std::string start = text.substr(at(header_end), at(first_layer) - at(header_end));
   std::vector<std::string> layers;
   for (std::size_t k = 0; k < layer_lines.size(); ++k) {
     const std::size_t e = k + 1 < layer_lines.size() ? layer_lines[k + 1] : end_start;
     layers.push_back(text.substr(at(layer_lines[k]), at(e) - at(layer_lines[k])));
   }
-  const std::string end = text.substr(at(end_start));
+  std::string end = text.substr(at(end_start));
+  // The parts take the texts over: no second copy of the slice.
   std::vector<Part> parts;
   if (style == "header-first") {
     // The main branch: everything buffered, header first, one part per layer and per snippet.
-    parts.push_back({header, true});
-    if (!start.empty()) parts.push_back({start, false});
-    for (const auto& l : layers) parts.push_back({l, false});
-    if (!end.empty()) parts.push_back({end, false});
+    parts.push_back({std::move(header), true});
+    if (!start.empty()) parts.push_back({std::move(start), false});
+    for (auto& l : layers) parts.push_back({std::move(l), false});
+    if (!end.empty()) parts.push_back({std::move(end), false});
     return parts;
   }
   // Engines 5.5-5.13: start code, per-layer flushes (some empty), the header, then the end code
   // in the last flush (as the released 5.5.0 sends them).
-  parts.push_back({start, false});
+  parts.push_back({std::move(start), false});
   parts.push_back({std::string(), false});
   for (std::size_t k = 0; k < layers.size(); ++k) {
-    parts.push_back({layers[k], false});
+    parts.push_back({std::move(layers[k]), false});
     if (k % 2 == 0) parts.push_back({std::string(), false});
   }
-  parts.push_back({header, true});
-  parts.push_back({end, false});
+  parts.push_back({std::move(header), true});
+  parts.push_back({std::move(end), false});
   return parts;
 }
 
@@ -199,7 +204,7 @@ class Engine {
     slice.bytes_sent += part.text.size();
     slice.bytes_received += resp.gcode_word().size();
     slice.largest_answer = std::max(slice.largest_answer, resp.gcode_word().size());
-    slice.answers.push_back(resp.gcode_word());
+    slice.answers.push_back(std::move(*resp.mutable_gcode_word()));
     return {};
   }
 
@@ -225,6 +230,9 @@ class Engine {
 std::string joined(const Slice& s) {
   // The slicer puts the header on top whatever call carried it.
   std::string out;
+  std::size_t size = 0;
+  for (const std::string& a : s.answers) size += a.size();
+  out.reserve(size);
   for (std::size_t i = 0; i < s.parts.size() && i < s.answers.size(); ++i)
     if (s.parts[i].header) out += s.answers[i];
   for (std::size_t i = 0; i < s.parts.size() && i < s.answers.size(); ++i)
