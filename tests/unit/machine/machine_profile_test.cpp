@@ -312,7 +312,7 @@ const BrokenProfile kBroken[] = {
      {"/kinematics/rotary_axes/0/range_deg: required field is missing", "continuous"}},
     {"MissingMesh", [] { return mutated([](json& j) { j["head"]["mesh"] = "meshes/no_such_head.obj"; }); },
      {"/head/mesh: mesh file not found", "no_such_head.obj"}},
-    {"NonJsonBytes", [] { return std::string("\x7f\x45LF\x01\x02\xff\xfe not json", 19); },
+    {"NonJsonBytes", [] { return std::string("\x7f\x45LF\x01\x02\xff\xfe not json"); },
      {"profile.json:1:", "not valid JSON at byte"}},
     {"TruncatedJson",
      [] {
