@@ -29,19 +29,25 @@ set_tests_properties(layout.stage_includes PROPERTIES PASS_REGULAR_EXPRESSION ",
 add_executable(maam-gcode-lines linuxcnc/gcode_lines.cpp)
 target_link_libraries(maam-gcode-lines PRIVATE maam::planner maam_warnings CLI11::CLI11)
 
+# A sanitized build plans several times slower: the long tests get longer to finish.
+set(MAAM_LONG_TEST_TIMEOUT 900)
+if(MAAM_SANITIZE)
+  set(MAAM_LONG_TEST_TIMEOUT 3600)
+endif()
+
 # LinuxCNC's own interpreter reads every LinuxCNC profile's G-code as written.
 add_test(NAME linuxcnc.rs274_accepts_every_profile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/rs274_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           ${PROJECT_SOURCE_DIR}/../shared)
 set_tests_properties(linuxcnc.rs274_accepts_every_profile PROPERTIES
-  LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "rs274 accepted [0-9]+ files")
+  LABELS linuxcnc TIMEOUT ${MAAM_LONG_TEST_TIMEOUT} SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "rs274 accepted [0-9]+ files")
 
 # One short slice under LinuxCNC's simulation, sampled every servo period, against the executor's
 # model of its trajectory planner.
 add_test(NAME linuxcnc.simulated_slice
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/sim_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(linuxcnc.simulated_slice PROPERTIES
-  LABELS linuxcnc TIMEOUT 900 SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "simulated 2 profiles")
+  LABELS linuxcnc TIMEOUT ${MAAM_LONG_TEST_TIMEOUT} SKIP_REGULAR_EXPRESSION "^SKIP:" PASS_REGULAR_EXPRESSION "simulated 2 profiles")
 
 # The HTML plan report in a real browser: Debian's chromium, headless (installer/setup.sh test).
 add_test(NAME browser.sample_report_page

@@ -162,10 +162,13 @@ case "$case_name" in
     echo "no non-OK status"
     ;;
   listen)
-    # The machine is shared: the best of three starts counts, every one is printed.
+    # The machine is shared: the best of three starts counts, every one is printed. A sanitized
+    # build starts several times slower: there the time is printed, not held to the limit.
     best=""
+    limit=200
+    [ -n "${MAAM_SANITIZED:-}" ] && limit=0
     for try in 1 2 3; do
-      if "${host[@]}" --input dome.gcode --settings off.json --output l.gcode --max-listen-ms 200 --summary l.json 2>>host.log; then
+      if "${host[@]}" --input dome.gcode --settings off.json --output l.gcode --max-listen-ms "$limit" --summary l.json 2>>host.log; then
         best="$(json l.json "d['listen_ms']")"; echo "start $try: listened after $best ms"; break
       fi
       echo "start $try: $(tail -1 host.log)"
