@@ -21,29 +21,6 @@ using Words = GcodeWords;
   throw InputError("line " + std::to_string(line), message);
 }
 
-//! The line without comments (';' to the end, '(...)' anywhere) and without a '*' checksum.
-std::string_view code_part(std::string_view s, std::string& scratch) {
-  // One pass: string_view::find_first_of would search the set once per character.
-  bool paren = false;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (c == ';' || c == '*') {
-      s = s.substr(0, i);
-      break;
-    }
-    paren = paren || c == '(';
-  }
-  if (!paren) return s;
-  scratch.clear();
-  int depth = 0;
-  for (char c : s) {
-    if (c == '(') ++depth;
-    else if (c == ')' && depth > 0) --depth;
-    else if (depth == 0) scratch.push_back(c);
-  }
-  return scratch;
-}
-
 //! The line's words; InputError with the line when they cannot be read.
 void parse_words(std::string_view s, std::size_t line, Words& w) {
   const std::string problem = parse_gcode_words(s, w);
@@ -111,7 +88,7 @@ class Executor {
           eol = filled;  // last line without a newline
         }
         ++line;
-        handle(code_part(text.substr(pos, eol - pos), scratch), line);
+        handle(gcode_code_part(text.substr(pos, eol - pos), scratch), line);
         pos = eol + 1;
       }
       if (done) break;

@@ -86,4 +86,26 @@ std::string parse_gcode_words(std::string_view s, GcodeWords& w) {
   return {};
 }
 
+std::string_view gcode_code_part(std::string_view s, std::string& scratch) {
+  // One pass: string_view::find_first_of would search the set once per character.
+  bool paren = false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == ';' || c == '*') {
+      s = s.substr(0, i);
+      break;
+    }
+    paren = paren || c == '(';
+  }
+  if (!paren) return s;
+  scratch.clear();
+  int depth = 0;
+  for (char c : s) {
+    if (c == '(') ++depth;
+    else if (c == ')' && depth > 0) --depth;
+    else if (depth == 0) scratch.push_back(c);
+  }
+  return scratch;
+}
+
 }  // namespace maam

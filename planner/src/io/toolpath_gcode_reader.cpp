@@ -45,22 +45,6 @@ std::pair<char, int> command_of(std::string_view code) {
   return {c, n};
 }
 
-//! The code part without its parenthesised comments (an unclosed one runs to the end).
-std::string without_parenthesised(std::string_view code) {
-  std::string out;
-  for (std::size_t i = 0; i < code.size(); ++i) {
-    if (code[i] != '(') {
-      out += code[i];
-      continue;
-    }
-    const std::size_t close = code.find(')', i);
-    if (close == std::string_view::npos) break;
-    out += ' ';
-    i = close;
-  }
-  return out;
-}
-
 //! Whether a firmware runs the line as a G0/G1 move: a G0/G1 among its words (not in machine
 //! coordinates, G53), or axis words without a G or M word, a move in the modal G0/G1. Words up to
 //! a parse error count: the firmware may have read them.
@@ -116,8 +100,10 @@ ToolpathLine ToolpathGcodeReader::read(std::string_view text) {
   // Lines this reader does not interpret pass through unchanged, except those a firmware would run
   // as a move (fuzzing found a line of axis words alone, the modal G1, passed on in part-frame
   // numbers; the output check refused it as a planner bug).
-  if (code.find('(') != std::string_view::npos)
-    return finish(runs_as_move(without_parenthesised(code)) ? malformed(out, kUnreadMove) : out);
+  if (code.find('(') != std::string_view::npos) {
+    std::string scratch;
+    return finish(runs_as_move(gcode_code_part(code, scratch)) ? malformed(out, kUnreadMove) : out);
+  }
   const auto [letter, number] = command_of(code);
   const bool motion = letter == 'G' && (number == 0 || number == 1);
   const bool modal = (letter == 'G' && (number == 90 || number == 91 || number == 92 || number == 2 || number == 3)) ||

@@ -29,6 +29,11 @@ struct GcodeWords {
   bool is_flag(char letter) const { return flag[std::size_t(letter - 'A')]; }
 };
 
+//! A line's code as a firmware reads it: without comments (';' to the end, '(...)' anywhere, nested
+//! ones included, an unclosed one to the end) and without a '*' checksum. The result is a view of
+//! `line`, or of `scratch` where a parenthesised comment had to be cut out.
+std::string_view gcode_code_part(std::string_view line, std::string& scratch);
+
 //! Parses the `letter number` pairs of a line's code part (comments already removed); numbers in
 //! fixed notation with a '.' whatever the locale ("X10E0.5" is two words, not 10e0). A letter
 //! standing alone before another word or the end is a flag. A repeated letter keeps its last
