@@ -746,6 +746,12 @@ def assemble(result, stacks, mesh_name, user_settings):
     return "".join(out) + settings_block(user_settings)
 
 
+def is_subsequence(part, whole):
+    """True when `part` is `whole` with some items left out, the rest in order and unchanged."""
+    it = iter(whole)
+    return all(any(p == w for w in it) for p in part)
+
+
 def layer_gap(gcode):
     """None when every layer is there once and in order: 0..LAYER_COUNT-1, after the raft's
     negative layers (which run consecutively); else what is wrong."""
@@ -848,6 +854,7 @@ def main(argv):
             # chunk in mid-stream. A slice whose layers do not all come back is run again, and
             # every such attempt is reported; a gap that persists is a failure.
             retries = []
+            lost = []  # the chunks of each attempt that had a gap
             for attempt in range(1, 4):
                 with open(engine_log_path, "w") as log:
                     result = run_engine(Arcus, args, args.proto, build_message, log)
@@ -857,8 +864,15 @@ def main(argv):
                     gap = layer_gap(gcode)
                 if gap is None or (plugin_proc is not None and plugin_proc.poll() is not None):
                     break
-                retries.append(f"attempt {attempt}: {gap}")
+                retries.append({"attempt": attempt, "gap": gap, "chunks": len(result["layers"]),
+                                "socket_errors": result["socket_errors"], "taken": result["taken"]})
+                lost.append(result["layers"])
                 print(f"real-engine: warning: {args.output}: {gap}; slicing again", file=sys.stderr)
+            # Engine and plugin answer the same slice with the same chunks. An attempt whose chunks
+            # are the complete attempt's with whole chunks left out lost messages on the way to
+            # the frontend; one whose chunks differ got other text from the engine.
+            for r, layers in zip(retries, lost):
+                r["only_whole_chunks_lost"] = gap is None and is_subsequence(layers, result["layers"])
             summary["retries"] = retries
             if gap is not None:
                 failures.append(f"the layers are incomplete after {attempt} attempts: {gap}")

@@ -16,3 +16,7 @@ foreach(case cube cylinder overhangs)
   set_tests_properties(real_engine.${case} PROPERTIES FIXTURES_REQUIRED real_engine LABELS real_engine
     TIMEOUT 1200 SKIP_REGULAR_EXPRESSION "^SKIP:" ENVIRONMENT "${MAAM_REAL_ENGINE_ENV}")
 endforeach()
+
+# The frontend's own checks (no engine needed).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME real_engine.frontend_checks COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/frontend_test.py)
