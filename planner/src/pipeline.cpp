@@ -129,6 +129,10 @@ PrintJob read_job(const PipelineOptions& options, const MachineProfile& profile,
   reader.up_axis = options.up_axis;
   reader.default_width_mm = profile.default_width_mm;
   PrintJob job = read_waypoint_folder(options.input, reader);
+  if (!job.files_not_read.empty())
+    warnings.push_back(fmt::format("{} .txt file(s) in {} are not named as layer files and were not read (first: {}); "
+                                   "name a layer N.txt, or NS.txt for support, N its place in print order",
+                                   job.files_not_read.size(), options.input.string(), job.files_not_read.front()));
   const std::size_t kept_on_reading = job.waypoint_count(), skipped_on_reading = job.skipped.size();
   const auto lowest = drop_below_platform(job, profile.platform_top_part_z_mm());
   if (!lowest) return job;
@@ -338,7 +342,8 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
                      {"layers", job.layers.size()},
                      {"support_layers", std::count_if(job.layers.begin(), job.layers.end(),
                                                       [](const Layer& l) { return l.support; })},
-                     {"layers_flipped", job.layers_flipped}};
+                     {"layers_flipped", job.layers_flipped},
+                     {"files_not_read", job.files_not_read}};
   report["machine"] = {{"name", profile.name}, {"profile", machine.file.string()},
                        {"dialect", to_string(profile.dialect)}};
   report["settings"] = settings_json(options, settings);

@@ -83,6 +83,22 @@ TEST_F(DomePipeline, AFewWaypointsBelowThePlatformAreListedNotPlanned) {
   std::filesystem::remove_all(folder);
 }
 
+TEST_F(DomePipeline, AMisnamedLayerFileIsAWarningAndListed) {
+  const std::filesystem::path folder = test::scratch_dir("dome_misnamed");
+  std::filesystem::copy(*folder_, folder, std::filesystem::copy_options::recursive);
+  std::filesystem::rename(folder / "waypoint" / "3.txt", folder / "waypoint" / "layer 3.txt");
+  PipelineOptions o = options();
+  o.input = folder / "waypoint";
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  EXPECT_EQ(report["input"]["files_not_read"], (std::vector<std::string>{"layer 3.txt"}));
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("1 .txt file(s) in " + o.input.string() + " are not named as layer files and were not read "
+                               "(first: layer 3.txt)"), std::string::npos) << r.warnings[0];
+  EXPECT_EQ(report["input"]["layers"], make_dome({}).job.layers.size() - 1);
+  std::filesystem::remove_all(folder);
+}
+
 TEST_F(DomePipeline, AModelMostlyBelowThePlatformIsRefused) {
   // The Z-up dome read as Y-up lies on its side, half of it below the platform top.
   PipelineOptions o = options();

@@ -48,6 +48,7 @@ struct PrintJob {
   std::size_t waypoints_read = 0;         //!< every waypoint line seen, kept or not
   std::size_t duplicates_merged = 0;      //!< repeated waypoints (zero-length segments) merged
   std::size_t layers_flipped = 0;         //!< layers whose normals were flipped (>20% pointing down)
+  std::vector<std::string> files_not_read;  //!< .txt files beside the layers not named as layers, sorted
 
   std::size_t waypoint_count() const {
     std::size_t n = 0;

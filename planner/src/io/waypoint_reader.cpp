@@ -193,7 +193,7 @@ ParsedLayer parse_layer(const LayerFile& file, UpAxis up_axis) {
 }
 
 //! The folder's layer files in print order; InputError when there are none or it cannot be listed.
-std::vector<LayerFile> list_layer_files(const std::filesystem::path& folder) {
+std::vector<LayerFile> list_layer_files(const std::filesystem::path& folder, std::vector<std::string>& not_read) {
   const std::string where = folder.string();
   std::error_code ec;
   if (!std::filesystem::exists(folder, ec))
@@ -204,7 +204,9 @@ std::vector<LayerFile> list_layer_files(const std::filesystem::path& folder) {
   for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     if (!it->is_regular_file(ec)) continue;
     if (auto file = layer_file(it->path())) files.push_back(std::move(*file));
+    else if (it->path().extension() == ".txt") not_read.push_back(it->path().filename().string());
   }
+  std::sort(not_read.begin(), not_read.end());
   if (ec) throw InputError(where, "cannot list the waypoint folder (" + ec.message() + "); check its permissions");
   if (files.empty())
     throw InputError(where, "no layer files in the folder; expected files named N.txt (N a number, print order) "
@@ -286,9 +288,11 @@ Layer build_layer(const LayerFile& file, ParsedLayer& source, const WaypointRead
 }  // namespace
 
 PrintJob read_waypoint_folder(const std::filesystem::path& folder, const WaypointReaderOptions& options) {
-  const std::vector<LayerFile> files = list_layer_files(folder);
+  std::vector<std::string> not_read;
+  const std::vector<LayerFile> files = list_layer_files(folder, not_read);
   std::vector<ParsedLayer> parsed = parse_layers(files, options);
   PrintJob job;
+  job.files_not_read = std::move(not_read);
   job.layers.reserve(files.size());
   std::size_t next_id = 0;
   for (std::size_t i = 0; i < files.size(); ++i) job.layers.push_back(build_layer(files[i], parsed[i], options, job, next_id));

@@ -58,7 +58,7 @@ std::string line_layer(int count, double step_mm, int down = 0) {
 
 TEST_F(WaypointReaderTest, NaturalOrderAndSupportSuffix) {
   for (const char* name : {"10201", "100S", "2", "10200", "1000S", "9"}) write(std::string(name) + ".txt", "0 0 0 0 0 1\n");
-  // Not layer files: ignored.
+  // Not layer files: not read; the .txt ones among them are listed, so a misnamed layer shows.
   write("notes.md", "hello");
   write("README", "x");
   write("12a.txt", "not a layer");
@@ -76,6 +76,7 @@ TEST_F(WaypointReaderTest, NaturalOrderAndSupportSuffix) {
   EXPECT_EQ(names, (std::vector<std::string>{"2", "9", "100S", "1000S", "10200", "10201"}));
   EXPECT_EQ(support, (std::vector<bool>{false, false, true, true, false, false}));
   EXPECT_EQ(job.layers[2].source.filename(), "100S.txt");
+  EXPECT_EQ(job.files_not_read, (std::vector<std::string>{"12a.txt", "S.txt"}));
 }
 
 TEST_F(WaypointReaderTest, LinesIdsAndDefaults) {
