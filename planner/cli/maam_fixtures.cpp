@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "maam/error.hpp"
+#include "maam/fixtures/large_print.hpp"
 #include "maam/fixtures/sample_shapes.hpp"
 #include "maam/io/mesh.hpp"
 #include "maam/machine/machine_meshes.hpp"
@@ -16,6 +17,14 @@ int main(int argc, char** argv) {
   dome->add_option("folder", folder, "output folder (gets waypoint/ and layer/)")->required();
   dome->add_option("--layers", options.layers, "number of layers")->check(CLI::Range(1, 1000));
   dome->add_option("--radius", options.radius_mm, "footprint radius [mm]")->check(CLI::PositiveNumber);
+  auto* large = app.add_subcommand("large", "a large round part with a shoulder, a pit and support beside it");
+  std::filesystem::path large_folder;
+  maam::LargePrintOptions large_options;
+  large->add_option("folder", large_folder, "output folder (gets waypoint/ and layer/)")->required();
+  large->add_option("--waypoints", large_options.waypoints, "about how many waypoints")->capture_default_str();
+  large->add_option("--prone", large_options.prone,
+                    "how collision-prone, 0 to 1: the rim's and the pit's tilt, support close beside the part")
+      ->capture_default_str();
   auto* meshes = app.add_subcommand("reference-meshes", "the reference machine's head and platform meshes");
   std::filesystem::path mesh_folder;
   meshes->add_option("folder", mesh_folder, "output folder (gets reference_head.obj, reference_platform.obj)")->required();
@@ -36,6 +45,15 @@ int main(int argc, char** argv) {
       const auto shipped = maam::shipped_machine_meshes();
       for (const maam::ShippedMesh& m : shipped) maam::save_obj(m.mesh, all_mesh_folder / m.file);
       std::printf("maam-fixtures: wrote %zu machine meshes to %s\n", shipped.size(), all_mesh_folder.string().c_str());
+      return 0;
+    }
+    if (*large) {
+      const maam::LargePrintLayout layout = maam::layout_large_print(large_options);
+      const std::size_t written = maam::write_large_print(layout, large_folder);
+      std::printf("maam-fixtures: wrote %zu waypoints in %d heights (radius %.2f mm, rim %.1f deg, pit %.1f deg, "
+                  "support %.1f mm beside the part, 0: none) to %s\n",
+                  written, layout.layers, layout.radius_mm, layout.rim_tilt_deg, layout.pit_tilt_deg,
+                  layout.support_gap_mm, large_folder.string().c_str());
       return 0;
     }
     const maam::SampleModel model = maam::make_dome(options);
