@@ -26,16 +26,55 @@ constexpr int kRays = 32;
 constexpr int kProbeRays = 8;          // rays of an edge probe: it only has to find the likely hits
 constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many leaves get a probe
 
-//! Embree's point queries skip curve primitives: the point-query scenes hold the beads as user
-//! geometry (bounds only; no ray is ever cast at them).
-struct BeadSpan {
-  const Bead* first;
+//! Consecutive beads of a layer under one box: a query near much material tests a face plane
+//! once for the chunk, not once per bead, and Embree visits fewer leaves. A chunk stays small
+//! (at most this many beads, its box's diagonal at most this long): a box larger than its beads
+//! reaches spheres they do not, and its beads are then tested one by one.
+constexpr std::size_t kChunkBeads = 8;
+constexpr double kChunkDiagonalMm = 2.0;
+
+struct BeadChunk {
+  Vec3 centre = Vec3::Zero();             //!< of the box around the beads' rectangles
+  Vec3 half = Vec3::Zero();
+  double rounding_mm = 0.0;               //!< the largest of its beads'
+  std::size_t min_order = 0;               //!< the earliest of its beads: later queries skip it whole
+  std::uint32_t first = 0, count = 0;     //!< beads of the layer's span
 };
 
-void bead_box(const RTCBoundsFunctionArguments* args) {
-  const Bead& b = static_cast<const BeadSpan*>(args->geometryUserPtr)->first[args->primID];
-  Vec3 lo, hi;
-  bead_bounds(b, lo, hi);
+//! Embree's point queries skip curve primitives: the point-query scenes hold the bead chunks as
+//! user geometry (bounds only; no ray is ever cast at them).
+struct BeadSpan {
+  const Bead* first = nullptr;            //!< while the scene is built; the model's array may move later
+  std::vector<BeadChunk> chunks;
+};
+
+std::vector<BeadChunk> make_chunks(const Bead* first, std::size_t count) {
+  std::vector<BeadChunk> chunks;
+  chunks.reserve((count + kChunkBeads - 1) / kChunkBeads);
+  for (std::size_t i = 0; i < count;) {
+    BeadChunk c;
+    c.first = std::uint32_t(i);
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    c.min_order = std::numeric_limits<std::size_t>::max();
+    for (; i < count && c.count < kChunkBeads; ++i) {
+      Vec3 l = lo, h = hi;
+      for (const Vec3& p : core_corners(first[i])) l = l.cwiseMin(p), h = h.cwiseMax(p);
+      if (c.count > 0 && (h - l).norm() > kChunkDiagonalMm) break;
+      lo = l, hi = h;
+      ++c.count;
+      c.rounding_mm = std::max(c.rounding_mm, first[i].rounding_mm);
+      c.min_order = std::min(c.min_order, first[i].order);
+    }
+    c.centre = 0.5 * (lo + hi);
+    c.half = 0.5 * (hi - lo);
+    chunks.push_back(c);
+  }
+  return chunks;
+}
+
+void chunk_box(const RTCBoundsFunctionArguments* args) {
+  const BeadChunk& c = static_cast<const BeadSpan*>(args->geometryUserPtr)->chunks[args->primID];
+  const Vec3 lo = c.centre - c.half - Vec3::Constant(c.rounding_mm), hi = c.centre + c.half + Vec3::Constant(c.rounding_mm);
   RTCBounds* o = args->bounds_o;
   o->lower_x = std::nextafter(float(lo.x()), -1e30f), o->lower_y = std::nextafter(float(lo.y()), -1e30f);
   o->lower_z = std::nextafter(float(lo.z()), -1e30f);
@@ -98,6 +137,17 @@ struct FastCollisionChecker::Impl {
     const Impl* self;
     std::size_t limit;
   };
+  //! A screen's face planes moved into the part frame (normal, offset), each made when a query
+  //! first needs it: most obstacles are settled by the first few. One per thread, reused.
+  struct PartFramePlanes {
+    std::vector<Eigen::Vector4d> planes;
+    std::vector<std::uint64_t> made_in;   //!< the query a plane was made for
+    std::uint64_t query = 0;
+    void start(std::size_t count) {
+      ++query;
+      if (planes.size() < count) planes.resize(count), made_in.resize(count, 0);
+    }
+  };
   struct Window {
     std::vector<const Bead*> beads;
     std::vector<const std::array<Vec3, 3>*> triangles;
@@ -114,6 +164,10 @@ struct FastCollisionChecker::Impl {
     const Eigen::Isometry3d* to_head = nullptr;
     double grow = 0.0;
     bool found = false;                   //!< the answer
+    bool near = false;                    //!< some obstacle's box came within the sphere
+    std::size_t beads = 0;                //!< beads tested one by one
+    PartFramePlanes* planes = nullptr;    //!< the screen's face planes in the part frame
+    std::size_t last_plane = 0;           //!< the one that separated the last chunk
   };
 
   //! Shape ids: the head itself, and the head inflated at the model's level k.
@@ -201,9 +255,10 @@ struct FastCollisionChecker::Impl {
   RTCScene point_scene(BeadSpan& span, std::size_t count) {
     RTCScene scene = rtcNewScene(device);
     RTCGeometry u = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(u, unsigned(count));
+    span.chunks = make_chunks(span.first, count);
+    rtcSetGeometryUserPrimitiveCount(u, unsigned(span.chunks.size()));
     rtcSetGeometryUserData(u, &span);
-    rtcSetGeometryBoundsFunction(u, &bead_box, nullptr);
+    rtcSetGeometryBoundsFunction(u, &chunk_box, nullptr);
     rtcSetGeometryIntersectFunction(u, &no_intersect);
     rtcSetGeometryOccludedFunction(u, &no_occluded);
     return commit_alone(scene, u);
@@ -299,30 +354,99 @@ struct FastCollisionChecker::Impl {
     }
   }
 
+  //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
+  //! the chunk's whole box beyond it: then it has each of its beads beyond it too.
+  static const Eigen::Vector4d& plane(Query& q, std::size_t i) {
+    PartFramePlanes& cache = *q.planes;
+    if (cache.made_in[i] != cache.query) {
+      // n . (T x) <= o in the head frame is (R^T n) . x <= o - n . t in the part frame.
+      const std::size_t j = std::size_t(q.screen->planes[i]);
+      const Vec3& n = q.screen->normals[j];
+      const Vec3 m = q.to_head->linear().transpose() * n;
+      cache.planes[i] = Eigen::Vector4d(m.x(), m.y(), m.z(), q.screen->offsets[j] - n.dot(q.to_head->translation()));
+      cache.made_in[i] = cache.query;
+    }
+    return cache.planes[i];
+  }
+
+  //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
+  //! the chunk's whole box beyond it: then it has each of its beads beyond it too. Only the
+  //! plane that separated the last chunk and the first few are tried: a chunk they leave is
+  //! settled bead by bead, which is exact, so this only saves work.
+  static bool chunk_beyond_a_face(Query& q, const BeadChunk& c) {
+    constexpr std::size_t kTried = 16;
+    const std::size_t count = q.screen->planes.size();
+    auto separates = [&](std::size_t i) {
+      const Eigen::Vector4d& p = plane(q, i);
+      const Vec3 n = p.head<3>();
+      return n.dot(c.centre) - n.cwiseAbs().dot(c.half) > p.w() + c.rounding_mm + q.grow;
+    };
+    if (q.last_plane < count && separates(q.last_plane)) return true;
+    for (std::size_t i = 0; i < std::min(count, kTried); ++i)
+      if (i != q.last_plane && separates(i)) {
+        q.last_plane = i;
+        return true;
+      }
+    return false;
+  }
+
+  //! beyond_a_face for the bead in the part frame: three products a plane instead of moving the
+  //! bead into the head frame first. Every plane is tried, starting with the last chunk's.
+  static bool bead_beyond_a_face(Query& q, const Bead& b) {
+    const std::size_t count = q.screen->planes.size();
+    auto separates = [&](std::size_t i) {
+      const Eigen::Vector4d& p = plane(q, i);
+      const Vec3 n = p.head<3>();
+      return std::min(n.dot(b.a_mm), n.dot(b.b_mm)) - std::abs(n.dot(b.span_mm)) > p.w() + b.rounding_mm + q.grow;
+    };
+    if (q.last_plane < count && separates(q.last_plane)) return true;
+    for (std::size_t i = 0; i < count; ++i)
+      if (i != q.last_plane && separates(i)) return true;
+    return false;
+  }
+
+  //! Whether the bead counts for the query: within the sphere, of order <= limit and not screened
+  //! off; collected or answered.
+  static bool visit_bead(RTCPointQueryFunctionArguments* args, Query& q, const Bead& b) {
+    if (b.order > q.limit) return false;
+    ++q.beads;
+    if (bead_distance(b, q.centre) > q.radius) return false;
+    if (q.screen && bead_beyond_a_face(q, b)) return false;
+    q.found = true;
+    if (q.window) {
+      q.window->beads.push_back(&b);
+      return false;
+    }
+    args->query->radius = 0.0f;  // one is enough: stop the traversal
+    return true;
+  }
+
   static bool visit(RTCPointQueryFunctionArguments* args) {
     auto* q = static_cast<Query*>(args->userPtr);
     const RTCPointQueryContext* ctx = args->context;
     const unsigned layer = ctx->instStackSize > 0 ? ctx->instID[ctx->instStackSize - 1] - 1 : kInvalid;
-    double d;
-    const Bead* b = nullptr;
-    const std::array<Vec3, 3>* t = nullptr;
     if (layer != kInvalid) {
-      b = &q->self->bead(layer, args->primID);
-      if (b->order > q->limit) return false;
-      d = bead_distance(*b, q->centre);
-    } else {
-      t = &q->self->model.platform()[args->primID];
-      d = (closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm();
-    }
-    if (d > q->radius) return false;
-    if (b && q->screen && beyond_a_face(*q->screen, placed(*b, *q->to_head), q->grow)) return false;
-    q->found = true;
-    if (q->window) {
-      if (b) q->window->beads.push_back(b);
-      else q->window->triangles.push_back(t);
+      const BeadSpan& span = q->self->spans[layer];
+      const BeadChunk& c = span.chunks[args->primID];
+      if (c.min_order > q->limit) return false;
+      const Vec3 outside = ((q->centre - c.centre).cwiseAbs() - c.half).cwiseMax(0.0);
+      if (outside.norm() - c.rounding_mm > q->radius) return false;
+      q->near = true;
+      if (q->screen && chunk_beyond_a_face(*q, c)) return false;
+      // The model's bead array, not the span's pointer: it may have moved as layers were added.
+      for (std::uint32_t k = c.first; k < c.first + c.count; ++k)
+        if (visit_bead(args, *q, q->self->bead(layer, k))) return true;
       return false;
     }
-    args->query->radius = 0.0f;  // one is enough: stop the traversal
+    const std::array<Vec3, 3>* t = &q->self->model.platform()[args->primID];
+    if ((closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm() > q->radius) return false;
+    q->near = true;
+    q->found = true;
+    if (q->window) {
+      q->window->triangles.push_back(t);
+      return false;
+    }
+    args->query->radius = 0.0f;
     return true;
   }
 
@@ -335,6 +459,9 @@ struct FastCollisionChecker::Impl {
 
   bool run(CollisionStats& stats, Query& q) const {
     ++stats.point_queries;
+    thread_local PartFramePlanes planes;
+    if (q.screen) planes.start(q.screen->planes.size());
+    q.planes = &planes;
     RTCPointQuery pq;
     pq.x = float(q.centre.x()), pq.y = float(q.centre.y()), pq.z = float(q.centre.z());
     pq.radius = float(q.radius) * (1.0f + 1e-6f) + kQueryPad_mm;
@@ -342,6 +469,7 @@ struct FastCollisionChecker::Impl {
     RTCPointQueryContext ctx;
     rtcInitPointQueryContext(&ctx);
     rtcPointQuery(top_points, &pq, &ctx, &Impl::visit, &q);
+    stats.beads_tested += q.beads;
     return q.found;
   }
 
@@ -453,28 +581,30 @@ struct FastCollisionChecker::Impl {
     activate(limit);
     const HeadShape& shape = *shapes[shape_id];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
-    const Vec3 centre = to_part * shape.centre_mm;
-    // One query collects what lies within the head's sphere: with nothing there it costs what a
-    // stop-at-the-first query would, and near material it spares a second traversal.
+    // One query collects what lies within the head's sphere and no face plane of the head
+    // separates from it (near material the pose is most often free: rays and FCL see only
+    // those beads). With nothing near it costs what a stop-at-the-first query would.
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     Window w;
-    any_within(stats, centre, shape.bounding_radius_mm, limit, &w);
-    if (w.beads.empty() && w.triangles.empty()) {
+    Query query{.self = this,
+                .limit = limit,
+                .centre = to_part * shape.centre_mm,
+                .radius = shape.bounding_radius_mm,
+                .window = &w,
+                .screen = &shape.hull,
+                .to_head = &to_head};
+    run(stats, query);
+    if (!query.near) {
       ++stats.decided_free_early;
       return true;
     }
-    // Near material the pose is most often free: screen the obstacles first, so rays and FCL
-    // see only beads no face plane of the head separates from it. The platform's triangles get
-    // the exact test itself (few reach the window).
-    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    // The platform's triangles get the exact test itself (few reach the window).
     for (const auto* t : w.triangles)
       if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2])) {
         ++stats.decided_by_platform;
         return false;
       }
-    // The query kept only beads within the sphere: the face planes are what is left to try.
-    std::vector<const Bead*> near;
-    for (const Bead* b : w.beads)
-      if (!beyond_a_face(shape.hull, placed(*b, to_head))) near.push_back(b);
+    const std::vector<const Bead*>& near = w.beads;
     if (near.empty()) {
       ++stats.decided_free_by_planes;
       return true;

@@ -20,6 +20,7 @@ CollisionStats& CollisionStats::operator+=(const CollisionStats& o) {
   decided_by_platform += o.decided_by_platform;
   passed_to_fcl += o.passed_to_fcl;
   confirmed_colliding_by_fcl += o.confirmed_colliding_by_fcl;
+  beads_tested += o.beads_tested;
   return *this;
 }
 

@@ -20,6 +20,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"edges_free_early", c.edges_free_early},
           {"rays_cast", c.rays_cast},
           {"point_queries", c.point_queries},
+          {"beads_tested_by_point_queries", c.beads_tested},
           {"poses_free_early", c.decided_free_early},
           {"poses_colliding_early", c.decided_colliding_early},
           {"poses_decided_early_share", poses ? double(early) / double(poses) : 1.0},

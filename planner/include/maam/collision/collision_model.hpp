@@ -36,6 +36,7 @@ struct CollisionStats {
   std::size_t edge_checks = 0;
   std::size_t rays_cast = 0;
   std::size_t point_queries = 0;
+  std::size_t beads_tested = 0;           //!< beads the point queries tested one by one (not passed over with their chunk)
   std::size_t decided_free_early = 0;     //!< poses proven free by the distance query
   std::size_t decided_colliding_early = 0;  //!< poses proven colliding by a ray hit
   std::size_t edges_free_early = 0;       //!< whole edges proven free by one distance query
