@@ -370,10 +370,12 @@ struct FastCollisionChecker::Impl {
   }
 
   //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
-  //! the chunk's whole box beyond it: then it has each of its beads beyond it too. Only the
-  //! plane that separated the last chunk and the first few are tried: a chunk they leave is
-  //! settled bead by bead, which is exact, so this only saves work.
-  static bool chunk_beyond_a_face(Query& q, const BeadChunk& c) {
+  //! the chunk's whole box beyond it: then it has each of its beads beyond it too. A chunk wholly
+  //! inside the query's sphere tries every plane (each of its beads would); one across the
+  //! sphere's edge, whose beads may lie outside and need no plane at all, only the plane that
+  //! separated the last chunk and the first few. A chunk left is settled bead by bead, which is
+  //! exact, so this only saves work.
+  static bool chunk_beyond_a_face(Query& q, const BeadChunk& c, bool inside) {
     constexpr std::size_t kTried = 16;
     const std::size_t count = q.screen->planes.size();
     auto separates = [&](std::size_t i) {
@@ -382,7 +384,7 @@ struct FastCollisionChecker::Impl {
       return n.dot(c.centre) - n.cwiseAbs().dot(c.half) > p.w() + c.rounding_mm + q.grow;
     };
     if (q.last_plane < count && separates(q.last_plane)) return true;
-    for (std::size_t i = 0; i < std::min(count, kTried); ++i)
+    for (std::size_t i = 0; i < (inside ? count : std::min(count, kTried)); ++i)
       if (i != q.last_plane && separates(i)) {
         q.last_plane = i;
         return true;
@@ -391,7 +393,8 @@ struct FastCollisionChecker::Impl {
   }
 
   //! beyond_a_face for the bead in the part frame: three products a plane instead of moving the
-  //! bead into the head frame first. Every plane is tried, starting with the last chunk's.
+  //! bead into the head frame first. Every plane is tried, starting with the last one that
+  //! separated something.
   static bool bead_beyond_a_face(Query& q, const Bead& b) {
     const std::size_t count = q.screen->planes.size();
     auto separates = [&](std::size_t i) {
@@ -401,7 +404,10 @@ struct FastCollisionChecker::Impl {
     };
     if (q.last_plane < count && separates(q.last_plane)) return true;
     for (std::size_t i = 0; i < count; ++i)
-      if (i != q.last_plane && separates(i)) return true;
+      if (i != q.last_plane && separates(i)) {
+        q.last_plane = i;
+        return true;
+      }
     return false;
   }
 
@@ -429,10 +435,10 @@ struct FastCollisionChecker::Impl {
       const BeadSpan& span = q->self->spans[layer];
       const BeadChunk& c = span.chunks[args->primID];
       if (c.min_order > q->limit) return false;
-      const Vec3 outside = ((q->centre - c.centre).cwiseAbs() - c.half).cwiseMax(0.0);
-      if (outside.norm() - c.rounding_mm > q->radius) return false;
+      const Vec3 offset = (q->centre - c.centre).cwiseAbs();
+      if ((offset - c.half).cwiseMax(0.0).norm() - c.rounding_mm > q->radius) return false;
       q->near = true;
-      if (q->screen && chunk_beyond_a_face(*q, c)) return false;
+      if (q->screen && chunk_beyond_a_face(*q, c, (offset + c.half).norm() + c.rounding_mm <= q->radius)) return false;
       // The model's bead array, not the span's pointer: it may have moved as layers were added.
       for (std::uint32_t k = c.first; k < c.first + c.count; ++k)
         if (visit_bead(args, *q, q->self->bead(layer, k))) return true;
