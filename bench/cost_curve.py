@@ -4,7 +4,7 @@ generated large prints (maam-fixtures large) and the shared reference models, ea
 process so its peak resident memory is its own. Writes the runs as JSON, a Markdown table and an
 SVG of waypoints against seconds and against peak memory, log-log.
 
-  bench/cost_curve.py --build build [--sizes 10000,40000,...] [--prone 0,0.5,0.9]
+  bench/cost_curve.py --build build [--sizes 10000,40000,...] [--prone 0,0.5,0.9] [--merge JSON...]
                       [--models DIR] [--work DIR] [--repeat N] [--json F] [--svg F] [--table F]
 """
 import argparse
@@ -139,7 +139,12 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--svg")
     ap.add_argument("--table")
+    ap.add_argument("--merge", nargs="+", metavar="JSON", help="draw and tabulate earlier runs' JSON files, run nothing")
     args = ap.parse_args()
+    if args.merge:
+        runs = [r for f in args.merge for r in json.load(open(f))]
+        finish(args, runs)
+        return
     os.makedirs(args.work, exist_ok=True)
     runs = []
     for prone in [float(p) for p in args.prone.split(",") if p]:
@@ -166,6 +171,10 @@ def main():
             print(f"cost_curve: {model}: {r['wall_s']:.2f} s, {r['peak_mib']:.0f} MiB", file=sys.stderr)
     else:
         print(f"cost_curve: {args.models} absent: the shared models are skipped", file=sys.stderr)
+    finish(args, runs)
+
+
+def finish(args, runs):
     if args.json:
         json.dump(runs, open(args.json, "w"), indent=1)
     if args.svg and runs:
