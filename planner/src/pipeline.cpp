@@ -288,12 +288,15 @@ json collision_section(const PipelineOptions& options, const PrintJob& job, cons
   json needing_variants = json::array();
   for (const WaypointPlace& w : summary.collision.needing_variants)
     needing_variants.push_back({{"layer", job.layers[w.layer].name}, {"waypoint_id", w.waypoint_id}});
+  json colliding_edges = json::array();
+  for (const WaypointPlace& e : summary.collision.colliding_edges)
+    colliding_edges.push_back({{"layer", job.layers[e.layer].name}, {"waypoint_id", e.waypoint_id}});
   const CollisionModel& model = *collision->model;
   const CollisionModelFacts facts{model.head().hull.vertices.size(), profile.tip_clearance_mm,
                                   model.head().bounding_radius_mm,   model.beads().size(),
                                   model.platform().size(),           model.settings().sweep_inflation_mm};
   return collision_json(collision->stats(), summary.collision, facts, std::move(unavoidable), std::move(needing_variants),
-                        "the comparison strategy is planned without collision checking");
+                        std::move(colliding_edges), "the comparison strategy is planned without collision checking");
 }
 
 json thickness_json(const ThicknessStats& stats, const MachineProfile& profile) {

@@ -394,6 +394,7 @@ void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const P
   r.breaks_for_collision += c.breaks_for_collision;
   r.resumes_moved += c.resumes_moved;
   r.colliding_edges_printed += c.colliding_edges_printed;
+  for (const WaypointPlace& e : c.colliding_edges) r.colliding_edges.push_back({layer, line_of(e.waypoint_id)});
   for (const CollisionRecord& u : c.unavoidable)
     r.unavoidable.push_back({layer, line_of(u.waypoint_id), u.penetration_mm, u.skipped});
   report_.beads = collision_model_->beads().size();

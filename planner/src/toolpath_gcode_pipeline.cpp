@@ -107,10 +107,13 @@ json report_of(const Conversion& c, const ToolpathGcodeReportContext& context) {
     json needing_variants = json::array();
     for (const WaypointPlace& w : r.collision_summary.needing_variants)
       needing_variants.push_back({{"layer", w.layer}, {"line", w.waypoint_id}});
+    json colliding_edges = json::array();
+    for (const WaypointPlace& e : r.collision_summary.colliding_edges)
+      colliding_edges.push_back({{"layer", e.layer}, {"line", e.waypoint_id}});
     const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
                                     r.beads, r.platform_triangles, r.sweep_inflation_mm};
     report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),
-                                         std::move(needing_variants),
+                                         std::move(needing_variants), std::move(colliding_edges),
                                          "each unit is checked against the platform and every bead printed before it");
   } else {
     report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "collision_support.hpp"
 #include "e2e_support.hpp"
+#include "maam/fixtures/large_print.hpp"
 #include "maam/pipeline.hpp"
 
 namespace maam {
@@ -33,6 +35,7 @@ TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
   EXPECT_EQ(c["unavoidable"], 0) << c["unavoidable_list"].dump();
   // Breaks for a collision are counted and reported; their resume poses are not yet re-planned.
   EXPECT_LE(c["colliding_edges_printed"].get<std::size_t>(), c["breaks_for_collision"].get<std::size_t>());
+  EXPECT_EQ(c["colliding_edges_printed_list"].size(), c["colliding_edges_printed"].get<std::size_t>());
   const test::CollisionRecheck check = test::recheck_collisions(o, r.gcode);
   EXPECT_GT(check.poses, 0u);
   EXPECT_EQ(check.unmatched, 0u);
@@ -64,5 +67,36 @@ TEST_P(CollisionFixture, PlansWithoutCollisionsAndWithoutLosingWaypoints) {
 INSTANTIATE_TEST_SUITE_P(Analytic, CollisionFixture, ::testing::ValuesIn(test::collision_fixture_cases()),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
+
+// A collision-prone generated print: segments no pose of either end prints free are printed,
+// counted and listed, each right after the collision break that leads into it.
+TEST(CollisionProneLargePrint, CollidingEdgesPrintedAreListedAfterTheirBreaks) {
+  LargePrintOptions lo;
+  lo.waypoints = 20000;
+  lo.prone = 0.9;
+  const std::filesystem::path dir = test::scratch_dir("large_prone");
+  write_large_print(layout_large_print(lo), dir);
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  o.compare_baseline = false;
+  const PipelineResult r = run_pipeline(o);
+  const auto report = nlohmann::json::parse(r.report_json);
+  const auto& c = report["collision"];
+  EXPECT_EQ(report["waypoints"]["printed"], report["waypoints"]["read"]);
+  EXPECT_GT(c["waypoints_needing_variants"].get<std::size_t>(), 100u);
+  const std::size_t printed = c["colliding_edges_printed"];
+  ASSERT_GT(printed, 0u) << "the fixture no longer provokes segments that cannot be printed free";
+  ASSERT_EQ(c["colliding_edges_printed_list"].size(), printed);
+  std::set<std::pair<std::string, std::size_t>> breaks;
+  for (const auto& b : report["breaks"]["list"])
+    breaks.insert({b["layer"].get<std::string>(), b["waypoint_id"].get<std::size_t>()});
+  for (const auto& e : c["colliding_edges_printed_list"]) {
+    const std::string layer = e["layer"].get<std::string>();
+    const std::size_t end = e["waypoint_id"].get<std::size_t>();
+    EXPECT_TRUE(breaks.count({layer, end - 1})) << "layer " << layer << ", edge into waypoint " << end;
+  }
+  std::filesystem::remove_all(dir);
+}
 }  // namespace
 }  // namespace maam

@@ -468,7 +468,7 @@ class Planner {
       if (forced || needs_break(prev, c, speed)) {
         result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
         const std::array<double, 2> r_resume =
-            forced ? collision_break_resume(prev, w, q, i, tool) : resume_rotary(prev, q, length, tool);
+            forced ? collision_break_resume(prev, w, q, i, l, tool) : resume_rotary(prev, q, length, tool);
         AxisConfig resume;
         resume.rotary_rad = r_resume;
         resume.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
@@ -511,7 +511,7 @@ class Planner {
   //! free the collision is printed and counted. (A speed break's resume, resume_rotary, is not
   //! checked.)
   std::array<double, 2> collision_break_resume(const TrajectoryPoint& prev, const Waypoint& w, const AxisConfig& q,
-                                               std::size_t i, int tool) {
+                                               std::size_t i, std::size_t layer, int tool) {
     if (!settings_.validity) return q.rotary_rad;
     auto free_resume = [&](const std::array<double, 2>& rotary) {
       AxisConfig r;
@@ -532,6 +532,7 @@ class Planner {
     const auto found = std::find_if(options.begin(), options.end(), free_resume);
     if (found == options.end()) {
       ++result_.summary.collision.colliding_edges_printed;
+      result_.summary.collision.colliding_edges.push_back({layer, w.id});
       return q.rotary_rad;
     }
     ++result_.summary.collision.resumes_moved;

@@ -4,7 +4,8 @@ namespace maam {
 
 nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSummary& cs,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
-                                      nlohmann::ordered_json needing_variants_list, const std::string& note) {
+                                      nlohmann::ordered_json needing_variants_list,
+                                      nlohmann::ordered_json colliding_edges_list, const std::string& note) {
   const std::size_t poses = c.pose_checks;
   const std::size_t early = c.decided_free_early + c.decided_colliding_early;
   return {{"enabled", true},
@@ -38,6 +39,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"breaks_for_collision", cs.breaks_for_collision},
           {"resumes_moved", cs.resumes_moved},
           {"colliding_edges_printed", cs.colliding_edges_printed},
+          {"colliding_edges_printed_list", std::move(colliding_edges_list)},
           {"note", note}};
 }
 

@@ -25,6 +25,7 @@ struct CollisionModelFacts {
 //! places, and `note`.
 nlohmann::ordered_json collision_json(const CollisionStats& stats, const CollisionSummary& summary,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
-                                      nlohmann::ordered_json needing_variants_list, const std::string& note);
+                                      nlohmann::ordered_json needing_variants_list,
+                                      nlohmann::ordered_json colliding_edges_list, const std::string& note);
 
 }  // namespace maam

@@ -115,8 +115,10 @@ struct CollisionSummary {
   std::size_t breaks_for_collision = 0;
   //! Breaks whose arrival pose collided at the resume, resumed in another free candidate instead.
   std::size_t resumes_moved = 0;
-  //! Breaks whose resume pose or resumed segment still collides (printed and reported).
+  //! Breaks whose resume pose or resumed segment still collides (printed and reported): no
+  //! candidate of either waypoint's column prints that segment free.
   std::size_t colliding_edges_printed = 0;
+  std::vector<WaypointPlace> colliding_edges;  //!< those segments, by the waypoint each ends at
 };
 
 struct PlanSummary {
