@@ -37,7 +37,7 @@ struct BeadChunk {
   Vec3 centre = Vec3::Zero();             //!< of the box around the beads' rectangles
   Vec3 half = Vec3::Zero();
   double rounding_mm = 0.0;               //!< the largest of its beads'
-  std::size_t min_order = 0;               //!< the earliest of its beads: later queries skip it whole
+  std::size_t min_order = 0;              //!< its earliest bead: a pose printed before that skips it whole
   std::uint32_t first = 0, count = 0;     //!< beads of the layer's span
 };
 
@@ -354,8 +354,7 @@ struct FastCollisionChecker::Impl {
     }
   }
 
-  //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
-  //! the chunk's whole box beyond it: then it has each of its beads beyond it too.
+  //! The screen's face plane i (in its order) in the part frame, made when the query first needs it.
   static const Eigen::Vector4d& plane(Query& q, std::size_t i) {
     PartFramePlanes& cache = *q.planes;
     if (cache.made_in[i] != cache.query) {
