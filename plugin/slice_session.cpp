@@ -106,7 +106,11 @@ double SliceSession::budget_s(std::optional<double> caller_waits_s) const {
 
 Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limit, std::optional<double> caller_waits_s) {
   const double budget = budget_s(caller_waits_s);
-  Answer a = answer(chunk, answer_limit, budget);
+  // The engine calls with a 5-minute deadline; a caller that waits less bounds the budget itself.
+  const std::string deadline_name = caller_waits_s && 0.8 * *caller_waits_s < options_.call_budget_s
+                                        ? fmt::format("the caller's call deadline, {:.1f} s away", *caller_waits_s)
+                                        : std::string("the engine's 5-minute call deadline");
+  Answer a = answer(chunk, answer_limit, budget, deadline_name);
   if (a.ok && !valid_utf8(a.gcode)) {
     // The answer is a protobuf string: invalid UTF-8 would fail it on the way out, a non-OK status.
     std::fprintf(stderr, "maam-plugin: an answer that is not valid UTF-8: chunk returned unchanged\n");
@@ -125,7 +129,8 @@ Answer SliceSession::postprocess(std::string_view chunk, std::size_t answer_limi
   return a;
 }
 
-Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit, double call_budget_s) {
+Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit, double call_budget_s,
+                            const std::string& deadline_name) {
   const Deadline deadline = deadline_in(call_budget_s);
   Answer a;
   auto fits_or_fail = [&](std::string text) {
@@ -161,9 +166,9 @@ Answer SliceSession::answer(std::string_view chunk, std::size_t answer_limit, do
     out = notes + converter_->convert(chunk, deadline);
   } catch (const BudgetExceeded& e) {
     std::fprintf(stderr, "maam-plugin: chunk returned unchanged: %s (%.0f s a call)\n", e.what(), call_budget_s);
-    fits_or_fail(fmt::format("; maam: this chunk is returned unchanged (part frame): planning it would outlast the "
-                             "engine's 5-minute call deadline ({}; the plugin's budget is {:.0f} s a call)\n",
-                             one_line(e.what()), call_budget_s) +
+    fits_or_fail(fmt::format("; maam: this chunk is returned unchanged (part frame): planning it would outlast {} "
+                             "({}; the plugin's budget is {:.0f} s a call)\n",
+                             deadline_name, one_line(e.what()), call_budget_s) +
                  std::string(chunk));
     return a;
   } catch (const std::exception& e) {

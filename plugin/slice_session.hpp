@@ -57,7 +57,8 @@ class SliceSession {
   std::chrono::steady_clock::time_point last_used = std::chrono::steady_clock::now();
 
  private:
-  Answer answer(std::string_view chunk, std::size_t answer_limit, double budget_s);
+  //! `deadline`: what the budget keeps the call within, for the note of a chunk returned unchanged.
+  Answer answer(std::string_view chunk, std::size_t answer_limit, double budget_s, const std::string& deadline);
   //! The planning budget of a call: the plugin's own, within the caller's deadline.
   double budget_s(std::optional<double> caller_waits_s) const;
   bool ensure_converter(std::string& notes);

@@ -202,7 +202,9 @@ TEST(SliceSession, ACallersShorterDeadlineBoundsThePlanningBudget) {
   // A caller whose deadline has passed already: nothing is planned, the chunk goes back as it came.
   const Answer late = session.postprocess(body, kAnswerLimit, 0.0);
   ASSERT_TRUE(late.ok);
-  EXPECT_TRUE(late.gcode.starts_with("; maam: this chunk is returned unchanged (part frame): planning it would outlast"))
+  // The note names the deadline that bound it: the caller's, not the engine's 5 minutes.
+  EXPECT_TRUE(late.gcode.starts_with("; maam: this chunk is returned unchanged (part frame): planning it would outlast "
+                                     "the caller's call deadline, 0.0 s away ("))
       << late.gcode.substr(0, 200);
   EXPECT_EQ(late.gcode.substr(late.gcode.find('\n') + 1), body);
   // A caller with time to spare gets the plan, as one that says nothing.
