@@ -167,7 +167,7 @@ struct FastCollisionChecker::Impl {
     bool near = false;                    //!< some obstacle's box came within the sphere
     std::size_t beads = 0;                //!< beads tested one by one
     PartFramePlanes* planes = nullptr;    //!< the screen's face planes in the part frame
-    std::size_t last_plane = 0;           //!< the one that separated the last chunk
+    std::size_t last_plane = 0;           //!< the face plane that separated last
   };
 
   //! Shape ids: the head itself, and the head inflated at the model's level k.
@@ -368,46 +368,40 @@ struct FastCollisionChecker::Impl {
     return cache.planes[i];
   }
 
-  //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
-  //! the chunk's whole box beyond it: then it has each of its beads beyond it too. A chunk wholly
-  //! inside the query's sphere tries every plane (each of its beads would); one across the
-  //! sphere's edge, whose beads may lie outside and need no plane at all, only the plane that
-  //! separated the last chunk and the first few. A chunk left is settled bead by bead, which is
-  //! exact, so this only saves work.
-  static bool chunk_beyond_a_face(Query& q, const BeadChunk& c, bool inside) {
-    constexpr std::size_t kTried = 16;
+  //! Whether one of the screen's first `tried` face planes separates, starting with the one that
+  //! separated last (neighbouring obstacles mostly share it); that one is remembered.
+  template <typename Separates>
+  static bool a_plane_separates(Query& q, std::size_t tried, Separates separates) {
     const std::size_t count = q.screen->planes.size();
-    auto separates = [&](std::size_t i) {
-      const Eigen::Vector4d& p = plane(q, i);
-      const Vec3 n = p.head<3>();
-      return n.dot(c.centre) - n.cwiseAbs().dot(c.half) > p.w() + c.rounding_mm + q.grow;
-    };
-    if (q.last_plane < count && separates(q.last_plane)) return true;
-    for (std::size_t i = 0; i < (inside ? count : std::min(count, kTried)); ++i)
-      if (i != q.last_plane && separates(i)) {
+    if (q.last_plane < count && separates(plane(q, q.last_plane))) return true;
+    for (std::size_t i = 0; i < std::min(count, tried); ++i)
+      if (i != q.last_plane && separates(plane(q, i))) {
         q.last_plane = i;
         return true;
       }
     return false;
   }
 
+  //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
+  //! the chunk's whole box beyond it: then it has each of its beads beyond it too. A chunk wholly
+  //! inside the query's sphere tries every plane (each of its beads would); one across the
+  //! sphere's edge, whose beads may lie outside and need no plane at all, only the last and the
+  //! first few. A chunk left is settled bead by bead, which is exact, so this only saves work.
+  static bool chunk_beyond_a_face(Query& q, const BeadChunk& c, bool inside) {
+    constexpr std::size_t kTried = 16;
+    return a_plane_separates(q, inside ? q.screen->planes.size() : kTried, [&](const Eigen::Vector4d& p) {
+      const Vec3 n = p.head<3>();
+      return n.dot(c.centre) - n.cwiseAbs().dot(c.half) > p.w() + c.rounding_mm + q.grow;
+    });
+  }
+
   //! beyond_a_face for the bead in the part frame: three products a plane instead of moving the
-  //! bead into the head frame first. Every plane is tried, starting with the last one that
-  //! separated something.
+  //! bead into the head frame first. Every plane is tried.
   static bool bead_beyond_a_face(Query& q, const Bead& b) {
-    const std::size_t count = q.screen->planes.size();
-    auto separates = [&](std::size_t i) {
-      const Eigen::Vector4d& p = plane(q, i);
+    return a_plane_separates(q, q.screen->planes.size(), [&](const Eigen::Vector4d& p) {
       const Vec3 n = p.head<3>();
       return std::min(n.dot(b.a_mm), n.dot(b.b_mm)) - std::abs(n.dot(b.span_mm)) > p.w() + b.rounding_mm + q.grow;
-    };
-    if (q.last_plane < count && separates(q.last_plane)) return true;
-    for (std::size_t i = 0; i < count; ++i)
-      if (i != q.last_plane && separates(i)) {
-        q.last_plane = i;
-        return true;
-      }
-    return false;
+    });
   }
 
   //! Whether the bead counts for the query: within the sphere, of order <= limit and not screened
