@@ -15,27 +15,47 @@
 
 namespace {
 
-//! Through a temporary file renamed when complete: an interrupted run never leaves a file that
-//! looks finished under the asked-for name.
+//! A file written as the run goes, under a temporary name until commit() renames it: a run that
+//! stops early (an error, a refused output) removes it and leaves nothing that looks finished.
+class PartialFile {
+ public:
+  PartialFile(std::filesystem::path path, const char* what)
+      : path_(std::move(path)), partial_(path_.string() + ".partial"), what_(what) {
+    out_.open(partial_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw maam::InputError(path_.string(), std::string("cannot open the ") + what_ + " file for writing; check the folder exists and is writable");
+  }
+  ~PartialFile() {
+    if (committed_) return;
+    out_.close();
+    std::error_code ignored;
+    std::filesystem::remove(partial_, ignored);
+  }
+  PartialFile(const PartialFile&) = delete;
+  PartialFile& operator=(const PartialFile&) = delete;
+
+  std::ostream& stream() { return out_; }
+
+  void commit() {
+    out_.close();
+    if (!out_) throw maam::InputError(path_.string(), std::string("writing the ") + what_ + " file failed (disk full?)");
+    std::error_code ec;
+    std::filesystem::rename(partial_, path_, ec);
+    if (ec) throw maam::InputError(path_.string(), std::string("cannot put the ") + what_ + " file in place: " + ec.message());
+    committed_ = true;
+  }
+
+ private:
+  std::filesystem::path path_, partial_;
+  const char* what_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+//! Through a temporary file renamed when complete.
 void write_file(const std::filesystem::path& path, const std::string& text, const char* what) {
-  const std::filesystem::path partial = path.string() + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    if (!out) throw maam::InputError(path.string(), std::string("cannot open the ") + what + " file for writing; check the folder exists and is writable");
-    out.write(text.data(), std::streamsize(text.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      throw maam::InputError(path.string(), std::string("writing the ") + what + " file failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) {
-    std::filesystem::remove(partial, ec);
-    throw maam::InputError(path.string(), std::string("cannot put the ") + what + " file in place: " + ec.message());
-  }
+  PartialFile file(path, what);
+  file.stream().write(text.data(), std::streamsize(text.size()));
+  file.commit();
 }
 
 //! One updating stderr line with the stage and the share done, on a terminal only; cleared at the end.
@@ -135,10 +155,13 @@ int main(int argc, char** argv) {
     options.report_html = !report_html.empty();
     ProgressLine progress(!quiet && isatty(fileno(stderr)));
     options.progress = [&progress](const char* stage, double share) { progress(stage, share); };
+    // The G-code goes to its file as it is planned: a large print is never held whole.
+    PartialFile gcode(output, "G-code");
+    options.gcode_out = &gcode.stream();
     const maam::PipelineResult result = maam::run_pipeline(options);
     progress.clear();
     for (const std::string& w : result.warnings) std::fprintf(stderr, "maam-plan: warning: %s\n", w.c_str());
-    write_file(output, result.gcode, "G-code");
+    gcode.commit();
     if (!report.empty()) write_file(report, result.report_json, "report");
     if (!report_html.empty()) write_file(report_html, result.report_html, "HTML report");
     std::fprintf(stderr, "maam-plan: %zu waypoints read, %zu printed, %zu breaks, %.3f%% of %zu extruding segments outside the tip-speed band\n",

@@ -17,8 +17,10 @@
 #include "maam/error.hpp"
 #include "maam/gcode/controller_timing.hpp"
 #include "maam/gcode/gcode_writer.hpp"
+#include "maam/gcode/output_check.hpp"
 #include "maam/io/layer_thickness.hpp"
 #include "maam/io/memory_streams.hpp"
+#include "maam/report/pose_check.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
 #include "parallel_checkers.hpp"
@@ -27,6 +29,7 @@
 #include "report/plan_page.hpp"
 #include "report/singular_report.hpp"
 #include "report/pose_check_report.hpp"
+#include "report/resident_memory.hpp"
 
 namespace maam {
 namespace {
@@ -70,13 +73,33 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+//! Resident memory after a stage [MiB], or nothing where the system does not tell.
+std::optional<double> resident_mib() {
+  const auto memory = resident_memory();
+  return memory ? std::optional<double>(memory->now_mib) : std::nullopt;
+}
+
 struct StrategyOutput {
-  PlanResult plan;
-  std::string gcode;
+  PlanResult plan;                        //!< its trajectory only when the page needs it
+  std::string gcode;                      //!< when kept as text (StrategyRun::keep_text)
   WriteStats written;
   ExecutionStats executed;
   std::optional<double> linuxcnc_time_s;  //!< LinuxCNC profiles: its trajectory planner's time, modelled
+  std::size_t extruding_segments_planned = 0;
+  std::optional<PoseCheck> poses;         //!< the written strategy: its poses against the plan
+  std::optional<OutputCheck> output_check;  //!< and its last check
   double plan_s = 0, write_s = 0, verify_s = 0;
+  std::optional<double> plan_mib;         //!< resident when planned (and written, and re-read)
+};
+
+//! What becomes of a strategy's G-code as it is planned. Each toolpath's paths are written when
+//! planned, and the written lines are executed (and checked) as they go out, so the print is
+//! never held as a trajectory or as text unless asked for.
+struct StrategyRun {
+  std::ostream* out = nullptr;            //!< the text goes there; null: kept or dropped
+  bool keep_text = false;                 //!< without `out`: kept in StrategyOutput::gcode
+  bool checks = false;                    //!< the pose check and the output check (the written strategy)
+  bool keep_segments = false;             //!< the page's figures: segments and the trajectory kept
 };
 
 using Progress = std::function<void(const char* stage, double share)>;
@@ -85,34 +108,69 @@ void report_progress(const Progress& progress, const char* stage, double share) 
   if (progress) progress(stage, share);
 }
 
-//! `keep_segments`: the re-read keeps every extruding segment, for the HTML report's figures.
-StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile,
-                                 const PlannerSettings& settings, const std::vector<std::string>& header,
-                                 bool keep_segments, const Progress& progress = {}) {
+StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile, PlannerSettings settings,
+                                 const std::vector<std::string>& header, const StrategyRun& run,
+                                 const Progress& progress = {}) {
   StrategyOutput out;
-  auto t = Clock::now();
-  out.plan = plan(job, profile, settings);
-  out.plan_s = seconds_since(t);
-  report_progress(progress, "writing", 0.0);
-  t = Clock::now();
-  std::size_t points = 0;
-  for (const TrajectoryPath& path : out.plan.trajectory.paths) points += path.points.size() + 8;
-  out.gcode.reserve(72 * points + 4096);  // a printing line is about 70 bytes
-  StringSink sink(out.gcode);
-  std::ostream text(&sink);
-  out.written = write_gcode(text, out.plan.trajectory, profile, header);
-  text.flush();
-  out.write_s = seconds_since(t);
-  report_progress(progress, "checking", 0.0);
-  t = Clock::now();
-  ViewSource source(out.gcode);
-  std::istream in(&source);
+  const auto t_start = Clock::now();
+  std::optional<PoseChecker> poses;
+  std::optional<OutputChecker> output;
+  if (run.checks) poses.emplace(profile), output.emplace(profile);
   ExecutionOptions keep;
-  keep.keep_segments = keep_segments;
+  keep.keep_segments = run.keep_segments;
   keep.keep_moves = profile.controller == Controller::linuxcnc;
-  out.executed = execute_gcode(in, profile, keep);
+  if (poses) keep.on_move_end = [&poses](const MoveEnd& m) { poses->add_move(m); };
+  LineExecutor executor(profile, std::move(keep));
+
+  StringSink kept_text(out.gcode);
+  if (!run.out && run.keep_text) out.gcode.reserve(72 * (job.waypoint_count() + 8) + 4096);  // a line is about 70 bytes
+  std::streambuf* downstream = run.out ? run.out->rdbuf() : run.keep_text ? &kept_text : nullptr;
+  double verify_s = 0.0;
+  LineSink lines(
+      [&](std::string_view block) {
+        const auto t = Clock::now();
+        for_each_line(block, [&](std::string_view line) {
+          executor.line(line);
+          if (output) output->line(line);
+        });
+        verify_s += seconds_since(t);
+      },
+      downstream);
+  std::ostream text(&lines);
+  std::vector<std::string> layer_names;
+  for (const Layer& layer : job.layers) layer_names.push_back(layer.name);
+  GcodeWriter writer(text, profile, std::move(layer_names), header);
+
+  std::vector<TrajectoryPath> kept_paths;
+  double handed_s = 0.0;  // writing and re-reading, inside the planner's hand-over
+  settings.paths_planned = [&](std::vector<TrajectoryPath>& paths) {
+    const auto t = Clock::now();
+    for (TrajectoryPath& path : paths) {
+      if (path.points.size() > 1) out.extruding_segments_planned += path.points.size() - 1;
+      if (poses) poses->add_path(path);
+      writer.path(path);
+      if (run.keep_segments) kept_paths.push_back(std::move(path));
+    }
+    handed_s += seconds_since(t);
+  };
+  out.plan = plan(job, profile, settings);
+  const double planned_s = seconds_since(t_start);
+  report_progress(progress, "writing", 1.0);
+  const auto t_finish = Clock::now();
+  out.written = writer.finish();
+  text.flush();
+  lines.finish();
+  if (!lines.passed_on()) throw std::runtime_error("the G-code could not be written out whole (disk full?)");
+  out.executed = executor.finish();
   out.linuxcnc_time_s = take_linuxcnc_time_s(out.executed, profile);
-  out.verify_s = seconds_since(t);
+  if (poses) out.poses = poses->finish();
+  if (output) out.output_check = output->finish();
+  out.plan.trajectory.paths = std::move(kept_paths);
+  const double finish_s = seconds_since(t_finish);
+  out.verify_s = verify_s;
+  out.write_s = handed_s + finish_s - verify_s;
+  out.plan_s = planned_s - handed_s;
+  out.plan_mib = resident_mib();
   return out;
 }
 
@@ -205,39 +263,51 @@ CollisionStage set_up_collision(const MachineProfile& profile, const PrintJob& j
   return stage;
 }
 
-//! Both strategies planned, written and re-read, and the written one's pose check.
+//! Both strategies planned, written and re-read.
 struct StrategyOutputs {
   StrategyOutput main;
   std::optional<StrategyOutput> other;    //!< the comparison strategy, when asked for
-  nlohmann::ordered_json pose_check;
 };
 
 StrategyOutputs plan_strategies(const PipelineOptions& options, const PrintJob& job, const MachineProfile& profile,
                                 const PlannerSettings& main_settings, const PlannerSettings& other_settings,
                                 const std::vector<std::string>& header, unsigned threads) {
   const auto policy = threads > 1 ? std::launch::async : std::launch::deferred;
-  // The comparison runs beside the main plan; both only read the job.
+  // The comparison runs beside the main plan; both only read the job. Its text is measured as it
+  // is written and not kept.
   std::future<StrategyOutput> other;
+  const StrategyRun other_run{.keep_segments = options.report_html};
   if (options.compare_baseline)
-    other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header, options.report_html); });
+    other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header, other_run); });
   StrategyOutputs out;
   report_progress(options.progress, "planning", 0.0);
-  out.main = plan_write_verify(job, profile, main_settings, header, options.report_html, options.progress);
-  // The pose check re-reads the written G-code once more; it runs while the comparison finishes.
-  auto pose_check = std::async(policy, [&] {
-    nlohmann::ordered_json part;
-    add_pose_check(part, out.main.gcode, out.main.plan.trajectory, profile);
-    return part;
-  });
+  const StrategyRun main_run{.out = options.gcode_out, .keep_text = true, .checks = true,
+                             .keep_segments = options.report_html};
+  out.main = plan_write_verify(job, profile, main_settings, header, main_run, options.progress);
   if (options.compare_baseline) out.other = other.get();
-  out.pose_check = pose_check.get();
   return out;
 }
 
 //! Stage timings for the report.
 struct StageTimes {
   double profile_s = 0, read_s = 0, thickness_s = 0, collision_setup_s = 0;
+  std::optional<double> read_mib, thickness_mib, collision_setup_mib;  //!< resident after each stage
 };
+
+//! Resident memory after each stage of the written strategy and the peak so far: the process's,
+//! so a stage's figure includes what the comparison strategy holds beside it at that moment.
+json memory_json(const StageTimes& times, const StrategyOutput& main_out) {
+  json memory = json::object();
+  const auto add = [&memory](const char* stage, const std::optional<double>& mib) {
+    if (mib) memory[stage] = std::round(*mib * 10.0) / 10.0;
+  };
+  add("after_read", times.read_mib);
+  add("after_thickness", times.thickness_mib);
+  add("after_collision_setup", times.collision_setup_mib);
+  add("after_plan_write_verify", main_out.plan_mib);
+  if (const auto now = resident_memory()) memory["peak"] = std::round(now->peak_mib * 10.0) / 10.0;
+  return memory;
+}
 
 //! Accounting: every waypoint read is printed or listed with its reason.
 json waypoints_json(const PrintJob& job, const PlanSummary& summary) {
@@ -311,11 +381,8 @@ json thickness_json(const ThicknessStats& stats, const MachineProfile& profile) 
 }
 
 json gcode_json(const StrategyOutput& out) {
-  std::size_t expected_segments = 0;
-  for (const TrajectoryPath& p : out.plan.trajectory.paths)
-    if (p.points.size() > 1) expected_segments += p.points.size() - 1;
   return {{"lines", out.written.lines},
-          {"extruding_segments_planned", expected_segments},
+          {"extruding_segments_planned", out.extruding_segments_planned},
           {"travels", out.written.travels},
           {"tool_changes", out.written.tool_changes},
           {"planned_time_s", out.written.planned_time_s}};
@@ -374,7 +441,8 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
                          {"write", main_out.write_s},
                          {"verify", main_out.verify_s},
                          {"total", seconds_since(t_start)}};
-  report["pose_check"] = outputs.pose_check["pose_check"];  // the written poses against the plan (FK)
+  report["memory_mib"] = memory_json(times, main_out);
+  report["pose_check"] = pose_check_json(*main_out.poses);  // the written poses against the plan (FK)
   return report;
 }
 
@@ -418,7 +486,14 @@ PlannerSettings planner_settings(const PipelineOptions& options, const MachinePr
 
 PipelineResult run_pipeline(const PipelineOptions& options) {
   const auto t_start = Clock::now();
-  if (is_toolpath_gcode_file(options.input)) return run_toolpath_gcode_pipeline(options);
+  if (is_toolpath_gcode_file(options.input)) {
+    PipelineResult result = run_toolpath_gcode_pipeline(options);
+    if (options.gcode_out) {
+      options.gcode_out->write(result.gcode.data(), std::streamsize(result.gcode.size()));
+      result.gcode.clear();
+    }
+    return result;
+  }
   if (!options.host_settings.empty())
     throw InputError("--host-settings", "applies to G-code input only: a waypoint folder is in the part frame already");
   StageTimes times;
@@ -436,11 +511,13 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   std::vector<std::string> warnings;
   PrintJob job = read_job(options, profile, warnings);
   times.read_s = seconds_since(t);
+  times.read_mib = resident_mib();
 
   report_progress(options.progress, "thickness", 0.0);
   t = Clock::now();
   const ThicknessStats thickness = derive_thickness(job, options, profile);
   times.thickness_s = seconds_since(t);
+  times.thickness_mib = resident_mib();
 
   const std::vector<std::string> header = gcode_header(options, machine, settings);
   PlannerSettings main_settings = settings;
@@ -464,6 +541,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
     attach_checkers(*collision->checker, threads, collision->siblings, main_settings);
   }
   times.collision_setup_s = seconds_since(t);
+  times.collision_setup_mib = resident_mib();
 
   StrategyOutputs outputs = plan_strategies(options, job, profile, main_settings, other_settings, header, threads);
 
@@ -471,7 +549,8 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   result.waypoints_read = job.waypoints_read;
   result.warnings = warnings;
   if (outputs.other) result.baseline = (options.baseline_output ? outputs.main : *outputs.other).executed;
-  const OutputCheck output_check = require_valid_output(outputs.main.gcode, profile);
+  const OutputCheck& output_check = *outputs.main.output_check;
+  if (!output_check.ok()) throw OutputRejected(output_check);
   json report = build_report(options, machine, settings, job, warnings, thickness, collision, outputs, times, t_start);
   report["output_check"] = output_check_json(output_check);
   result.report_json = report.dump(2);

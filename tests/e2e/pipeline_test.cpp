@@ -56,6 +56,34 @@ TEST_F(DomePipeline, EveryWaypointPrintedAndEverySegmentWritten) {
   EXPECT_EQ(check.expected, check.found);
 }
 
+TEST_F(DomePipeline, GcodeWrittenToAStreamAsPlannedIsTheSameTextAndTheReportTheSameFigures) {
+  PipelineOptions o = options();
+  o.collision = true;
+  o.threads = 2;
+  const PipelineResult in_memory = run_pipeline(o);
+  std::ostringstream out;
+  o.gcode_out = &out;
+  const PipelineResult streamed = run_pipeline(o);
+  EXPECT_TRUE(streamed.gcode.empty());
+  ASSERT_GT(in_memory.gcode.size(), 100000u);
+  EXPECT_EQ(out.str(), in_memory.gcode);
+  auto a = nlohmann::json::parse(in_memory.report_json), b = nlohmann::json::parse(streamed.report_json);
+  for (auto* r : {&a, &b}) r->erase("timings_s"), r->erase("memory_mib");
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a["pose_check"]["matched"].get<std::size_t>(), 10000u);
+  EXPECT_EQ(a["gcode"]["extruding_segments_planned"], a["executed"]["extruding_segments"]);
+}
+
+TEST_F(DomePipeline, TheReportSaysWhatIsResidentAfterEachStage) {
+  const auto report = nlohmann::json::parse(run_pipeline(options()).report_json);
+  const auto& memory = report["memory_mib"];
+  for (const char* stage : {"after_read", "after_thickness", "after_collision_setup", "after_plan_write_verify"}) {
+    ASSERT_TRUE(memory.contains(stage)) << stage;
+    EXPECT_GT(memory[stage].get<double>(), 1.0) << stage;
+    EXPECT_LE(memory[stage].get<double>(), memory["peak"].get<double>()) << stage;
+  }
+}
+
 TEST_F(DomePipeline, AFewWaypointsBelowThePlatformAreListedNotPlanned) {
   // Three waypoints of the first layer pushed under the platform top.
   const std::filesystem::path folder = test::scratch_dir("dome_below");

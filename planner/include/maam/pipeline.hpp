@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct PipelineOptions {
   //! set-up", "planning", "writing", "checking") and the share of it done, 0 to 1. For progress
   //! displays only: nothing else depends on it.
   std::function<void(const char* stage, double share)> progress;
+  //! Set: the G-code is written there as it is planned (PipelineResult::gcode stays empty); a run
+  //! that throws leaves it unfinished, so write to a temporary file and rename it when done.
+  std::ostream* gcode_out = nullptr;
 };
 
 struct PipelineResult {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <cstring>
+#include <memory>
+#include <utility>
 #include <vector>
 #include <string_view>
 
@@ -71,8 +73,6 @@ class Executor {
   ExecutionStats run(std::istream& in) {
     std::vector<char> block(std::size_t(1) << 20);
     std::size_t kept = 0;  // bytes of an unfinished line at the front of the block
-    std::size_t line = 0;
-    std::string scratch;
     for (;;) {
       if (kept == block.size()) block.resize(2 * block.size());  // a line longer than the block
       in.read(block.data() + kept, std::streamsize(block.size() - kept));
@@ -87,16 +87,25 @@ class Executor {
           if (pos >= filled) break;  // also after a last line without a newline
           eol = filled;  // last line without a newline
         }
-        ++line;
-        handle(gcode_code_part(text.substr(pos, eol - pos), scratch), line);
+        line(text.substr(pos, eol - pos));
         pos = eol + 1;
       }
       if (done) break;
       kept = filled - pos;
       std::memmove(block.data(), block.data() + pos, kept);
     }
-    stats_.lines = line;
-    return stats_;
+    return finish();
+  }
+
+  //! One line, without its newline.
+  void line(std::string_view text) {
+    ++line_;
+    handle(gcode_code_part(text, scratch_), line_);
+  }
+
+  ExecutionStats finish() {
+    stats_.lines = line_;
+    return std::move(stats_);
   }
 
  private:
@@ -257,7 +266,11 @@ class Executor {
         stats_.segments.push_back(seg);
       }
     }
-    if (moved && options_.keep_move_ends) stats_.move_ends.push_back({tip_to, chain_.orientation(to.rotary_rad), tool_, to});
+    if (moved && (options_.keep_move_ends || options_.on_move_end)) {
+      const MoveEnd end{tip_to, chain_.orientation(to.rotary_rad), tool_, to};
+      if (options_.on_move_end) options_.on_move_end(end);
+      if (options_.keep_move_ends) stats_.move_ends.push_back(end);
+    }
     if ((moved || de != 0.0) && options_.keep_moves) {
       ExecutedMove m;
       m.line = line;
@@ -302,6 +315,8 @@ class Executor {
   double e_position_mm_ = 0.0;
   double feed_ = 0.0;
   int last_motion_ = -1;
+  std::size_t line_ = 0;
+  std::string scratch_;
 };
 
 }  // namespace
@@ -310,5 +325,17 @@ ExecutionStats execute_gcode(std::istream& in, const MachineProfile& profile, co
   Executor executor(profile, options);
   return executor.run(in);
 }
+
+struct LineExecutor::Impl {
+  Impl(const MachineProfile& profile, ExecutionOptions o) : options(std::move(o)), executor(profile, options) {}
+  ExecutionOptions options;  // before the executor, which keeps a reference to it
+  Executor executor;
+};
+
+LineExecutor::LineExecutor(const MachineProfile& profile, ExecutionOptions options)
+    : impl_(std::make_unique<Impl>(profile, std::move(options))) {}
+LineExecutor::~LineExecutor() = default;
+void LineExecutor::line(std::string_view text) { impl_->executor.line(text); }
+ExecutionStats LineExecutor::finish() { return impl_->executor.finish(); }
 
 }  // namespace maam

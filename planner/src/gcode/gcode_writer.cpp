@@ -40,7 +40,7 @@ class Writer {
     buf_.reserve(1 << 20);
   }
 
-  WriteStats run(const MachineTrajectory& trajectory, const std::vector<std::string>& header) {
+  void begin(const std::vector<std::string>& header) {
     for (const auto& c : header) comment(c);
     for (const auto& g : profile_.start_gcode) line_text(g);
     line_text("G90");
@@ -58,27 +58,29 @@ class Writer {
                            kFeedDecimals);
       end_line();
     }
+  }
 
-    bool first = true;
-    for (const auto& path : trajectory.paths) {
-      if (path.points.empty()) continue;
-      check_tool(path.tool);
-      if (first || path.layer != layer_) {
-        layer_ = path.layer;
-        buf_ += ";LAYER:";
-        append_int(buf_, path.layer);
-        end_line();
-        if (path.layer < trajectory.layer_names.size() && !trajectory.layer_names[path.layer].empty())
-          line_text(";LAYER_NAME:" + trajectory.layer_names[path.layer]);
-      }
-      if (!first) leave();
-      // The first path selects its tool explicitly: the machine may hold any tool before.
-      if (first || path.tool != tool_) change_tool(path.tool, !first);
-      arrive(path.points.front());
-      print(path);
-      first = false;
+  void path(const TrajectoryPath& path, const std::vector<std::string>& layer_names) {
+    if (path.points.empty()) return;
+    check_tool(path.tool);
+    if (first_ || path.layer != layer_) {
+      layer_ = path.layer;
+      buf_ += ";LAYER:";
+      append_int(buf_, path.layer);
+      end_line();
+      if (path.layer < layer_names.size() && !layer_names[path.layer].empty())
+        line_text(";LAYER_NAME:" + layer_names[path.layer]);
     }
-    if (!first) leave();
+    if (!first_) leave();
+    // The first path selects its tool explicitly: the machine may hold any tool before.
+    if (first_ || path.tool != tool_) change_tool(path.tool, !first_);
+    arrive(path.points.front());
+    print(path);
+    first_ = false;
+  }
+
+  WriteStats finish() {
+    if (!first_) leave();
     for (const auto& g : profile_.end_gcode) line_text(g);
     flush();
     return stats_;
@@ -341,9 +343,15 @@ class Writer {
   WriteStats stats_;
   int tool_ = 0;
   std::size_t layer_ = 0;
+  bool first_ = true;                     // no path written yet
   bool retracted_ = false;
   double e_carry_mm_ = 0.0;
 };
+
+void require_filament_diameter(const MachineProfile& profile) {
+  if (!(profile.filament_diameter_mm > 0.0))
+    throw InputError("filament_diameter_mm", "must be positive to turn bead volume into filament length");
+}
 
 }  // namespace
 
@@ -356,10 +364,27 @@ double segment_filament_mm(const Waypoint& a, const Waypoint& b, const MachinePr
 
 WriteStats write_gcode(std::ostream& out, const MachineTrajectory& trajectory,
                        const MachineProfile& profile, const std::vector<std::string>& header_comments) {
-  if (!(profile.filament_diameter_mm > 0.0))
-    throw InputError("filament_diameter_mm", "must be positive to turn bead volume into filament length");
-  Writer writer(out, profile);
-  return writer.run(trajectory, header_comments);
+  GcodeWriter writer(out, profile, trajectory.layer_names, header_comments);
+  for (const TrajectoryPath& path : trajectory.paths) writer.path(path);
+  return writer.finish();
 }
+
+struct GcodeWriter::Impl {
+  Impl(std::ostream& out, const MachineProfile& profile, std::vector<std::string> names)
+      : writer(out, profile), layer_names(std::move(names)) {}
+  Writer writer;
+  std::vector<std::string> layer_names;
+};
+
+GcodeWriter::GcodeWriter(std::ostream& out, const MachineProfile& profile, std::vector<std::string> layer_names,
+                         const std::vector<std::string>& header_comments) {
+  require_filament_diameter(profile);
+  impl_ = std::make_unique<Impl>(out, profile, std::move(layer_names));
+  impl_->writer.begin(header_comments);
+}
+
+GcodeWriter::~GcodeWriter() = default;
+void GcodeWriter::path(const TrajectoryPath& path) { impl_->writer.path(path, impl_->layer_names); }
+WriteStats GcodeWriter::finish() { return impl_->writer.finish(); }
 
 }  // namespace maam

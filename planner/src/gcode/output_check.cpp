@@ -80,31 +80,25 @@ std::string OutputCheck::summary() const {
                      problem_count > 1 ? fmt::format(" (and {} more problems)", problem_count - 1) : std::string());
 }
 
-OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& profile) {
-  OutputCheck check;
-  std::string_view line;
-  auto problem = [&](std::size_t line_no, std::string what) {
+struct OutputChecker::State {
+  explicit State(const MachineProfile& p)
+      : profile(p),
+        machine_words(p.dialect != Dialect::tcp),
+        linear_slack(0.5 * std::pow(10.0, -p.precision_linear) + 1e-9),
+        rotary_slack(0.5 * std::pow(10.0, -p.precision_rotary) + 1e-9),
+        extruder(char(std::toupper(static_cast<unsigned char>(p.extruder_letter)))) {}
+
+  void problem(std::string_view line, std::string what) {
     ++check.problem_count;
     if (check.problems.size() < kListed) check.problems.push_back({line_no, std::move(what), std::string(line.substr(0, 80))});
-  };
-  const bool machine_words = profile.dialect != Dialect::tcp;
-  const double linear_slack = 0.5 * std::pow(10.0, -profile.precision_linear) + 1e-9;
-  const double rotary_slack = 0.5 * std::pow(10.0, -profile.precision_rotary) + 1e-9;
-  const char extruder = char(std::toupper(static_cast<unsigned char>(profile.extruder_letter)));
-  bool absolute = true;
-  bool motion = false;                    // the modal G0/G1: a line of axis words alone moves too
-  std::vector<Word> words;
-  std::size_t line_no = 0;
-  for (std::size_t pos = 0; pos < gcode.size();) {
-    std::size_t end = gcode.find('\n', pos);
-    if (end == std::string_view::npos) end = gcode.size();
-    line = gcode.substr(pos, end - pos);
-    pos = end + 1;
+  }
+
+  void read(std::string_view line) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (!words_of(line, words)) {
-      problem(line_no, "a comment in parentheses does not close");
-      continue;
+      problem(line, "a comment in parentheses does not close");
+      return;
     }
     bool g92 = false, moves = false, parameters = false;
     // G28 X Y homes these axes and M84 X Y E disables their motors: their letters are flags,
@@ -115,7 +109,7 @@ OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& pro
     for (const Word& w : words) {
       if (flags && w.text.empty()) continue;
       if (!w.value || !std::isfinite(*w.value)) {
-        problem(line_no, fmt::format("{}{} is not a finite number", w.letter, w.text));
+        problem(line, fmt::format("{}{} is not a finite number", w.letter, w.text));
         continue;
       }
       const double v = *w.value;
@@ -129,14 +123,14 @@ OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& pro
       } else if (w.letter == 'M') {
         parameters = true;
       } else if (w.letter == 'F' && !(v > 0.0)) {
-        problem(line_no, fmt::format("feed F{} is not positive", w.text));
+        problem(line, fmt::format("feed F{} is not positive", w.text));
       } else if (w.letter == 'T' && &w == &words.front() && (v < 0.0 || v != std::floor(v) || v >= double(profile.tools.size()))) {
-        problem(line_no, fmt::format("tool T{}: the machine has tools 0 to {}", w.text, profile.tools.size() - 1));
+        problem(line, fmt::format("tool T{}: the machine has tools 0 to {}", w.text, profile.tools.size() - 1));
       }
     }
     // The axis letters of M codes and G10 are parameters, not positions (M92 Z400 steps/mm, M201
     // X3000 accelerations, G10 tool offsets): a host's start code has them.
-    if (g92 || parameters || !absolute) continue;
+    if (g92 || parameters || !absolute) return;
     bool has_axis = false;
     for (const Word& w : words) {
       if (!w.value || !std::isfinite(*w.value) || w.letter == extruder) continue;
@@ -144,20 +138,48 @@ OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& pro
         if (w.letter == a.letter && machine_words) {
           has_axis = true;
           if (*w.value < a.min_mm - linear_slack || *w.value > a.max_mm + linear_slack)
-            problem(line_no, fmt::format("{}{} is outside the axis's travel [{:.6g}, {:.6g}] mm", w.letter, w.text, a.min_mm, a.max_mm));
+            problem(line, fmt::format("{}{} is outside the axis's travel [{:.6g}, {:.6g}] mm", w.letter, w.text, a.min_mm, a.max_mm));
         }
       for (const RotaryAxis& a : profile.rotary)
         if (w.letter == a.letter) {
           has_axis = true;
           const double lo = rad_to_deg(a.min_rad), hi = rad_to_deg(a.max_rad);
           if (!a.continuous && (*w.value < lo - rotary_slack || *w.value > hi + rotary_slack))
-            problem(line_no, fmt::format("{}{} is outside the axis's range [{:.6g}, {:.6g}] deg", w.letter, w.text, lo, hi));
+            problem(line, fmt::format("{}{} is outside the axis's range [{:.6g}, {:.6g}] deg", w.letter, w.text, lo, hi));
         }
     }
     if (has_axis && (moves || motion)) ++check.moves;
   }
-  check.lines = line_no;
-  return check;
+
+  const MachineProfile& profile;
+  const bool machine_words;
+  const double linear_slack, rotary_slack;
+  const char extruder;
+  bool absolute = true;
+  bool motion = false;                    // the modal G0/G1: a line of axis words alone moves too
+  std::vector<Word> words;
+  std::size_t line_no = 0;
+  OutputCheck check;
+};
+
+OutputChecker::OutputChecker(const MachineProfile& profile) : state_(std::make_unique<State>(profile)) {}
+OutputChecker::~OutputChecker() = default;
+void OutputChecker::line(std::string_view text) { state_->read(text); }
+
+OutputCheck OutputChecker::finish() {
+  state_->check.lines = state_->line_no;
+  return std::move(state_->check);
+}
+
+OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& profile) {
+  OutputChecker checker(profile);
+  for (std::size_t pos = 0; pos < gcode.size();) {
+    std::size_t end = gcode.find('\n', pos);
+    if (end == std::string_view::npos) end = gcode.size();
+    checker.line(gcode.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  return checker.finish();
 }
 
 OutputCheck require_valid_output(std::string_view gcode, const MachineProfile& profile) {

@@ -135,6 +135,10 @@ class Planner {
         check_deadline(settings_.deadline, "a toolpath");
         ++result_.summary.toolpaths;
         plan_toolpath(l, t, layer.toolpaths[t], tool);
+        if (settings_.paths_planned) {
+          settings_.paths_planned(result_.trajectory.paths);
+          result_.trajectory.paths.clear();
+        }
         done += layer.toolpaths[t].waypoints.size();
         if (settings_.progress) settings_.progress(done);
       }

@@ -39,72 +39,100 @@ bool on_joined_line(const MoveEnd& a, const MoveEnd& b, const TrajectoryPoint& p
 
 }  // namespace
 
+PoseChecker::PoseChecker(const MachineProfile& profile, double match_radius_mm)
+    : profile_(profile), chain_(profile.chain()), match_radius_mm_(match_radius_mm) {}
+PoseChecker::~PoseChecker() = default;
+
+void PoseChecker::add_path(const TrajectoryPath& path) {
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    Pending p{path.points[k], path.tool, k == 0, std::nullopt};
+    if (k == 0 && path.points.size() > 1) p.after = path.points[1].waypoint.position_mm;
+    pending_.push_back(std::move(p));
+  }
+  settle(false);
+}
+
+void PoseChecker::add_move(const MoveEnd& move) {
+  moves_.push_back(move);
+  settle(false);
+}
+
+PoseCheck PoseChecker::finish() {
+  settle(true);
+  return check_;
+}
+
+void PoseChecker::settle(bool at_end) {
+  // A point looks at most kSearchWindow moves past `next`: it is settled once they are read.
+  while (!pending_.empty() && (at_end || first_move_ + moves_.size() >= next_ + kSearchWindow)) {
+    match(pending_.front());
+    pending_.pop_front();
+    // Moves before next - 1 are never looked at again.
+    while (first_move_ + 1 < next_ && !moves_.empty()) moves_.pop_front(), ++first_move_;
+  }
+}
+
+void PoseChecker::match(const Pending& pending) {
+  const std::size_t total = first_move_ + moves_.size();
+  const auto move = [&](std::size_t j) -> const MoveEnd& { return moves_[j - first_move_]; };
+  const TrajectoryPoint& point = pending.point;
+  const std::size_t index = check_.waypoints++;
+  const Vec3& p = point.waypoint.position_mm;
+  // Which written move reaches this point. Inside a path: the next move at the point, or the
+  // previous one when this point's words round to it (pick the closer of the two, so a
+  // neighbour a few micrometres away does not stand in for it). A path's first point: the
+  // closest move at the point before the print leaves it, the last of equals, since the moves
+  // before that (a retract after a break) may sit there in the previous orientation.
+  const auto within = [&](std::size_t j, const Vec3& q) {
+    return move(j).tool == pending.tool && (move(j).tip_mm - q).norm() <= match_radius_mm_;
+  };
+  const std::size_t last = std::min(total, next_ + kSearchWindow);
+  std::optional<std::size_t> pick;
+  if (pending.first) {
+    for (std::size_t j = next_; j < last; ++j) {
+      if (within(j, p)) {
+        // Closest wins; among equals the later (after a break: the new orientation).
+        if (!pick || (move(j).tip_mm - p).norm() <= (move(*pick).tip_mm - p).norm() + 1e-9) pick = j;
+      } else if (pick && (!pending.after || within(j, *pending.after))) {
+        break;  // the print (or a travel) left p
+      }
+    }
+  } else {
+    for (std::size_t j = next_; j < last && !pick; ++j)
+      if (within(j, p)) pick = j;
+    if (next_ > 0 && within(next_ - 1, p) &&
+        (!pick || (move(next_ - 1).tip_mm - p).norm() < (move(*pick).tip_mm - p).norm()))
+      pick = next_ - 1;
+  }
+  if (!pick && !pending.first && next_ > 0 && next_ < total && move(next_).tool == pending.tool &&
+      on_joined_line(move(next_ - 1), move(next_), point, chain_, profile_, check_))
+    return;
+  if (!pick) return;
+  const MoveEnd& m = move(*pick);
+  const double error_mm = (m.tip_mm - p).norm();
+  ++check_.matched;
+  const double angle_deg = angle_deg_between(m.axis, point.waypoint.orientation.normalized());
+  if (error_mm > check_.max_position_error_mm) {
+    check_.max_position_error_mm = error_mm;
+    check_.worst_position_point = index;
+  }
+  if (angle_deg > check_.max_orientation_error_deg) {
+    check_.max_orientation_error_deg = angle_deg;
+    check_.worst_orientation_point = index;
+  }
+  next_ = *pick + 1;
+}
+
 PoseCheck check_written_poses(std::string_view gcode, const MachineTrajectory& trajectory,
                               const MachineProfile& profile, double match_radius_mm) {
+  PoseChecker checker(profile, match_radius_mm);
+  for (const TrajectoryPath& path : trajectory.paths) checker.add_path(path);
   ViewSource source(gcode);
   std::istream in(&source);
   ExecutionOptions options;
-  options.keep_move_ends = true;
-  const ExecutionStats executed = execute_gcode(in, profile, options);
-  const std::vector<MoveEnd>& moves = executed.move_ends;
-  const KinematicChain chain = profile.chain();
-
-  PoseCheck check;
-  std::size_t next = 0;  // moves before this are spent
-  for (const TrajectoryPath& path : trajectory.paths) {
-    for (std::size_t k = 0; k < path.points.size(); ++k) {
-      const TrajectoryPoint& point = path.points[k];
-      const std::size_t index = check.waypoints++;
-      const Vec3& p = point.waypoint.position_mm;
-      // Which written move reaches this point. Inside a path: the next move at the point, or the
-      // previous one when this point's words round to it (pick the closer of the two, so a
-      // neighbour a few micrometres away does not stand in for it). A path's first point: the
-      // closest move at the point before the print leaves it, the last of equals, since the moves
-      // before that (a retract after a break) may sit there in the previous orientation.
-      const auto within = [&](std::size_t j, const Vec3& q) {
-        return moves[j].tool == path.tool && (moves[j].tip_mm - q).norm() <= match_radius_mm;
-      };
-      const std::size_t last = std::min(moves.size(), next + kSearchWindow);
-      std::optional<std::size_t> pick;
-      if (k == 0) {
-        const Vec3* after = path.points.size() > 1 ? &path.points[1].waypoint.position_mm : nullptr;
-        for (std::size_t j = next; j < last; ++j) {
-          if (within(j, p)) {
-            // Closest wins; among equals the later (after a break: the new orientation).
-            if (!pick || (moves[j].tip_mm - p).norm() <= (moves[*pick].tip_mm - p).norm() + 1e-9) pick = j;
-          } else if (pick && (!after || within(j, *after))) {
-            break;  // the print (or a travel) left p
-          }
-        }
-      } else {
-        for (std::size_t j = next; j < last && !pick; ++j)
-          if (within(j, p)) pick = j;
-        if (next > 0 && within(next - 1, p) &&
-            (!pick || (moves[next - 1].tip_mm - p).norm() < (moves[*pick].tip_mm - p).norm()))
-          pick = next - 1;
-      }
-      if (!pick && k > 0 && next > 0 && next < moves.size() && moves[next].tool == path.tool &&
-          on_joined_line(moves[next - 1], moves[next], point, chain, profile, check))
-        continue;
-      if (pick) {
-        const std::size_t j = *pick;
-        const MoveEnd& m = moves[j];
-        const double error_mm = (m.tip_mm - p).norm();
-        ++check.matched;
-        const double angle_deg = angle_deg_between(m.axis, point.waypoint.orientation.normalized());
-        if (error_mm > check.max_position_error_mm) {
-          check.max_position_error_mm = error_mm;
-          check.worst_position_point = index;
-        }
-        if (angle_deg > check.max_orientation_error_deg) {
-          check.max_orientation_error_deg = angle_deg;
-          check.worst_orientation_point = index;
-        }
-        next = j + 1;
-      }
-    }
-  }
-  return check;
+  options.on_move_end = [&checker](const MoveEnd& m) { checker.add_move(m); };
+  execute_gcode(in, profile, options);
+  return checker.finish();
 }
 
 }  // namespace maam

@@ -5,12 +5,10 @@
 
 namespace maam {
 
-void add_pose_check(nlohmann::ordered_json& report, std::string_view gcode, const MachineTrajectory& trajectory,
-                    const MachineProfile& profile) {
+nlohmann::ordered_json pose_check_json(const PoseCheck& c) {
   constexpr double kLimitUm = 2.0, kLimitDeg = 0.01;  // what a written pose may be off by
-  const PoseCheck c = check_written_poses(gcode, trajectory, profile);
   const double position_um = c.max_position_error_mm * 1000.0;
-  report["pose_check"] = {
+  return {
       {"note", "the written G-code re-read with this machine's FK, against every planned waypoint"},
       {"waypoints", c.waypoints},
       {"matched", c.matched},
@@ -25,6 +23,11 @@ void add_pose_check(nlohmann::ordered_json& report, std::string_view gcode, cons
                                        {"orientation_deg", kJoinedLineToleranceDeg}}}}},
       {"within_limits", c.matched + c.on_joined_lines == c.waypoints && position_um <= kLimitUm &&
                             c.max_orientation_error_deg <= kLimitDeg}};
+}
+
+void add_pose_check(nlohmann::ordered_json& report, std::string_view gcode, const MachineTrajectory& trajectory,
+                    const MachineProfile& profile) {
+  report["pose_check"] = pose_check_json(check_written_poses(gcode, trajectory, profile));
 }
 
 }  // namespace maam

@@ -109,6 +109,40 @@ TEST(Planner, KeepsTheSingularAxisContinuousAcrossToolpaths) {
   EXPECT_NEAR(std::abs(c_start - c_end), deg_to_rad(20), 1e-9);  // not 340 deg the long way round
 }
 
+TEST(Planner, HandsEachToolpathsPathsOverInPrintOrderAndKeepsNone) {
+  MachineProfile profile = reference_profile();
+  // Two toolpaths, the first with a break: three paths over two hand-overs.
+  std::vector<Vec3> n{tilted(20, 0), tilted(20, 0), tilted(1, 40), tilted(20, 80), tilted(20, 80)};
+  PrintJob job = one_toolpath(n, 0.1);
+  job.layers[0].toolpaths.push_back(job.layers[0].toolpaths[0]);
+  for (auto& w : job.layers[0].toolpaths[1].waypoints) w.id += 5, w.position_mm.y() += 3.0;
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  settings.smoothing.iterations = 0;
+  const PlanResult whole = plan(job, profile, settings);
+  ASSERT_GE(whole.trajectory.paths.size(), 3u);
+  std::vector<TrajectoryPath> handed;
+  std::vector<std::size_t> per_call;
+  settings.paths_planned = [&](std::vector<TrajectoryPath>& paths) {
+    per_call.push_back(paths.size());
+    for (TrajectoryPath& p : paths) handed.push_back(std::move(p));
+  };
+  const PlanResult streamed = plan(job, profile, settings);
+  EXPECT_TRUE(streamed.trajectory.paths.empty());
+  EXPECT_EQ(per_call.size(), 2u);  // one call per toolpath
+  ASSERT_EQ(handed.size(), whole.trajectory.paths.size());
+  for (std::size_t i = 0; i < handed.size(); ++i) {
+    EXPECT_EQ(handed[i].toolpath, whole.trajectory.paths[i].toolpath);
+    EXPECT_EQ(handed[i].after_break, whole.trajectory.paths[i].after_break);
+    ASSERT_EQ(handed[i].points.size(), whole.trajectory.paths[i].points.size());
+    for (std::size_t k = 0; k < handed[i].points.size(); ++k) {
+      EXPECT_EQ(handed[i].points[k].waypoint.id, whole.trajectory.paths[i].points[k].waypoint.id);
+      EXPECT_EQ(handed[i].points[k].axes.rotary_rad, whole.trajectory.paths[i].points[k].axes.rotary_rad);
+    }
+  }
+  EXPECT_EQ(streamed.summary.breaks.size(), whole.summary.breaks.size());
+  EXPECT_EQ(streamed.summary.waypoints_planned, whole.summary.waypoints_planned);
+}
+
 TEST(Planner, WrittenPosesMatchThePlanAcrossBreaksAndCloseNeighbours) {
   // A break resumes at the same waypoint in another orientation, and the path after it starts with
   // two waypoints 8 um apart: the pose check must pair each point with its own move.

@@ -5,8 +5,11 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <istream>
+#include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "maam/machine/kinematics.hpp"
@@ -57,6 +60,8 @@ struct ExecutionOptions {
   bool keep_segments = false;             //!< fill ExecutionStats::segments
   bool keep_move_ends = false;            //!< fill ExecutionStats::move_ends
   bool keep_moves = false;                //!< fill ExecutionStats::executed_moves
+  //! Called with every move end as it is read (a check that follows the text needs none kept).
+  std::function<void(const MoveEnd&)> on_move_end;
 };
 
 struct ExecutionStats {
@@ -82,5 +87,21 @@ struct ExecutionStats {
 //! Throws InputError (with the line) on G-code it cannot interpret.
 ExecutionStats execute_gcode(std::istream& in, const MachineProfile& profile,
                              const ExecutionOptions& options = {});
+
+//! The same execution fed one line at a time, as a writer produces them: the written text is
+//! measured as it goes out and never held. line() throws as execute_gcode does.
+class LineExecutor {
+ public:
+  LineExecutor(const MachineProfile& profile, ExecutionOptions options = {});
+  ~LineExecutor();
+  LineExecutor(const LineExecutor&) = delete;
+  LineExecutor& operator=(const LineExecutor&) = delete;
+  void line(std::string_view text);       //!< without its newline
+  ExecutionStats finish();                //!< once, after the last line
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace maam

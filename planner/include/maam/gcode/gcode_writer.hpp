@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -33,5 +34,22 @@ double segment_filament_mm(const Waypoint& a, const Waypoint& b, const MachinePr
 //! the same input (fixed precision, locale-independent number formatting).
 WriteStats write_gcode(std::ostream& out, const MachineTrajectory& trajectory,
                        const MachineProfile& profile, const std::vector<std::string>& header_comments);
+
+//! The same G-code written a path at a time, as the planner hands paths over: a print is written
+//! without its whole trajectory held. The header goes out on construction.
+class GcodeWriter {
+ public:
+  GcodeWriter(std::ostream& out, const MachineProfile& profile, std::vector<std::string> layer_names,
+              const std::vector<std::string>& header_comments);
+  ~GcodeWriter();
+  GcodeWriter(const GcodeWriter&) = delete;
+  GcodeWriter& operator=(const GcodeWriter&) = delete;
+  void path(const TrajectoryPath& path);  //!< in print order
+  WriteStats finish();                    //!< once: the last travel, the end code; flushes
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace maam

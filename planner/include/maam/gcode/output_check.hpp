@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -34,6 +35,21 @@ struct OutputCheck {
 //! letters of M codes and G10 (parameters) are not positions. Comments (after ';', in
 //! parentheses) are not read.
 OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& profile);
+
+//! The same check fed one line at a time (without its newline), as a writer produces them.
+class OutputChecker {
+ public:
+  explicit OutputChecker(const MachineProfile& profile);
+  ~OutputChecker();
+  OutputChecker(const OutputChecker&) = delete;
+  OutputChecker& operator=(const OutputChecker&) = delete;
+  void line(std::string_view text);
+  OutputCheck finish();                   //!< once, after the last line
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 //! Thrown when written G-code fails the check: a planner bug, not the user's input.
 class OutputRejected : public std::runtime_error {

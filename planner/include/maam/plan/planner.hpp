@@ -63,6 +63,10 @@ struct PlannerSettings {
   //! Called on the planning thread after each toolpath with the waypoints planned so far (printed or
   //! not); empty: nothing is called. For progress displays only: the plan does not depend on it.
   std::function<void(std::size_t waypoints_done)> progress;
+  //! Set: called on the planning thread after each toolpath with the trajectory paths it gave, in
+  //! print order; they are then dropped, and PlanResult::trajectory holds none. A large print is
+  //! written and checked as it is planned, without its whole trajectory in memory.
+  std::function<void(std::vector<TrajectoryPath>& paths)> paths_planned;
   //! Checked before each toolpath: past it, plan() throws BudgetExceeded.
   Deadline deadline = kNoDeadline;
 

@@ -4,8 +4,11 @@
 #pragma once
 
 #include <cstddef>
+#include <deque>
+#include <optional>
 #include <string_view>
 
+#include "maam/gcode/gcode_executor.hpp"
 #include "maam/machine/machine_profile.hpp"
 #include "maam/trajectory.hpp"
 
@@ -30,5 +33,39 @@ struct PoseCheck {
 //! points without either count as unmatched.
 PoseCheck check_written_poses(std::string_view gcode, const MachineTrajectory& trajectory,
                               const MachineProfile& profile, double match_radius_mm = 0.01);
+
+//! The same check fed as the plan is written: paths as they are planned, move ends as the
+//! written lines are executed (paths before the moves that reach them). It holds only the points
+//! whose moves have not all been read, and the moves a later point may still look at.
+class PoseChecker {
+ public:
+  explicit PoseChecker(const MachineProfile& profile, double match_radius_mm = 0.01);
+  ~PoseChecker();
+  PoseChecker(const PoseChecker&) = delete;
+  PoseChecker& operator=(const PoseChecker&) = delete;
+  void add_path(const TrajectoryPath& path);
+  void add_move(const MoveEnd& move);
+  PoseCheck finish();                     //!< once, after the last path and move
+
+ private:
+  //! A planned point waiting for the moves that reach it.
+  struct Pending {
+    TrajectoryPoint point;
+    int tool = 0;
+    bool first = false;                   //!< a path's first point
+    std::optional<Vec3> after;            //!< a first point's successor in its path, if any
+  };
+  void settle(bool at_end);
+  void match(const Pending& pending);
+
+  const MachineProfile& profile_;
+  KinematicChain chain_;
+  double match_radius_mm_;
+  std::deque<Pending> pending_;
+  std::deque<MoveEnd> moves_;             //!< moves first_move_ onwards
+  std::size_t first_move_ = 0;
+  std::size_t next_ = 0;                  //!< moves before this are spent
+  PoseCheck check_;
+};
 
 }  // namespace maam
