@@ -231,21 +231,21 @@ struct FastCollisionChecker::Impl {
     check("building the obstacle scenes");
   }
 
-  //! Rays meet each bead's rectangle, two triangles inside the bead: a hit lies in material.
+  //! Rays meet each bead's rectangle, a quad inside the bead: a hit lies in material. One
+  //! primitive per bead, in a compact tree: these scenes are most of the model's memory.
   RTCScene ray_scene(const Bead* first, std::size_t count) {
     RTCScene scene = rtcNewScene(device);
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_COMPACT);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_QUAD);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                           3 * sizeof(float), 4 * count));
-    auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                 3 * sizeof(unsigned), 2 * count));
+    auto* index = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                                                                 4 * sizeof(unsigned), count));
     for (std::size_t k = 0; k < count; ++k) {
       const auto corners = core_corners(first[k]);
       for (std::size_t c = 0; c < 4; ++c)
         for (int x = 0; x < 3; ++x) v[12 * k + 3 * c + std::size_t(x)] = float(corners[c][x]);
-      const unsigned base = unsigned(4 * k);
-      const unsigned tri[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
-      std::copy(tri, tri + 6, index + 6 * k);
+      for (unsigned c = 0; c < 4; ++c) index[4 * k + c] = unsigned(4 * k) + c;
     }
     rtcSetGeometryIntersectFilterFunction(g, &Impl::printed_only);
     return commit_alone(scene, g);
@@ -350,7 +350,7 @@ struct FastCollisionChecker::Impl {
       if (args->valid[i] != -1) continue;
       const unsigned layer = RTCHitN_instID(args->hit, args->N, i, 0) - 1;
       const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-      if (ctx->self->bead(layer, prim / 2).order > ctx->limit) args->valid[i] = 0;
+      if (ctx->self->bead(layer, prim).order > ctx->limit) args->valid[i] = 0;
     }
   }
 
@@ -518,7 +518,7 @@ struct FastCollisionChecker::Impl {
       Vec3 inside;
       if (rh.hit.instID[0] != kInvalid) {
         // The hit, moved onto the rectangle in double precision, lies inside the bead.
-        const Bead& b = bead(rh.hit.instID[0] - 1, rh.hit.primID / 2);
+        const Bead& b = bead(rh.hit.instID[0] - 1, rh.hit.primID);
         inside = closest_point_on_core(b, x);
         if ((inside - x).norm() > 1e-2 || !(b.rounding_mm > 0.0)) continue;
       } else {

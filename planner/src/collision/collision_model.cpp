@@ -48,8 +48,15 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
     if (profile.rotary[a].side == AxisSide::table) inner_first_[placed++] = a;
   for (std::size_t a = 0; a < 2; ++a) linear_inside_[a] = profile.rotary[a].side == AxisSide::table;
 
+  std::size_t bead_count = 0;  // reserved: a growing array would copy itself and hold both
+  for (const Layer& layer : job.layers)
+    for (const Toolpath& path : layer.toolpaths) bead_count += path.waypoints.empty() ? 0 : path.waypoints.size() - 1;
+  beads_.reserve(bead_count);
   for (const Layer& layer : job.layers) add_layer(layer);
-  std::stable_sort(beads_.begin(), beads_.end(), [](const Bead& a, const Bead& b) { return a.order < b.order; });
+  // Ids run in print order, so this is nearly always sorted already; sorting would take a buffer
+  // as large as the beads.
+  const auto by_order = [](const Bead& a, const Bead& b) { return a.order < b.order; };
+  if (!std::is_sorted(beads_.begin(), beads_.end(), by_order)) std::stable_sort(beads_.begin(), beads_.end(), by_order);
 
   add_table_mesh(platform_mesh);
 }
