@@ -390,6 +390,7 @@ void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const P
   r.waypoints_freed += c.waypoints_freed;
   r.variants_drawn += c.variants_drawn;
   r.variant_rounds += c.variant_rounds;
+  r.waypoints_widened_for_moves += c.waypoints_widened_for_moves;
   r.edge_fallbacks += c.edge_fallbacks;
   r.breaks_for_collision += c.breaks_for_collision;
   r.resumes_moved += c.resumes_moved;

@@ -7,7 +7,10 @@
 
 #include "collision_support.hpp"
 #include "e2e_support.hpp"
+#include "maam/collision/collision_fast.hpp"
+#include "maam/collision/collision_model.hpp"
 #include "maam/fixtures/large_print.hpp"
+#include "maam/plan/planner.hpp"
 #include "maam/pipeline.hpp"
 
 namespace maam {
@@ -70,10 +73,46 @@ INSTANTIATE_TEST_SUITE_P(Analytic, CollisionFixture, ::testing::ValuesIn(test::c
 
 // A collision-prone generated print: segments no pose of either end prints free are printed,
 // counted and listed, each right after the collision break that leads into it.
-TEST(CollisionProneLargePrint, CollidingEdgesPrintedAreListedAfterTheirBreaks) {
+// The most collision-prone large print: moves no pose pairing prints free are common there.
+LargePrintOptions most_prone() {
   LargePrintOptions lo;
   lo.waypoints = 20000;
-  lo.prone = 0.9;
+  lo.prone = 1.0;
+  return lo;
+}
+
+TEST(CollisionProneLargePrint, BlockedMovesGetVariantsBeforeTheyBreakTheToolpath) {
+  const std::filesystem::path dir = test::scratch_dir("large_prone_widen");
+  write_large_print(layout_large_print(most_prone()), dir);
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  const MachineProfile profile = load_machine_profile(o.machine);
+  const PrintJob job = test::read_job(o, profile);
+  const CollisionModel model(profile, load_collision_meshes(profile), job);
+  const FastCollisionChecker checker(model);
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  settings.validity = &checker;
+  settings.motion = &checker;
+  const PlanResult widened = plan(job, profile, settings);
+  settings.variants.widen_blocked_moves = false;
+  const PlanResult broken = plan(job, profile, settings);
+  const CollisionSummary& w = widened.summary.collision;
+  const CollisionSummary& b = broken.summary.collision;
+  std::printf("breaks for collision %zu with %zu waypoints widened, %zu without; colliding edges printed %zu, %zu\n",
+              w.breaks_for_collision, w.waypoints_widened_for_moves, b.breaks_for_collision,
+              w.colliding_edges_printed, b.colliding_edges_printed);
+  EXPECT_EQ(b.waypoints_widened_for_moves, 0u);
+  EXPECT_GT(w.waypoints_widened_for_moves, 20u);
+  EXPECT_GT(b.breaks_for_collision, 40u);
+  EXPECT_LT(2 * w.breaks_for_collision, b.breaks_for_collision);
+  EXPECT_LE(w.colliding_edges_printed, b.colliding_edges_printed);
+  EXPECT_EQ(widened.summary.waypoints_planned, broken.summary.waypoints_planned);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CollisionProneLargePrint, CollidingEdgesPrintedAreListedAfterTheirBreaks) {
+  const LargePrintOptions lo = most_prone();
   const std::filesystem::path dir = test::scratch_dir("large_prone");
   write_large_print(layout_large_print(lo), dir);
   PipelineOptions o;

@@ -231,6 +231,7 @@ class Planner {
     if (directions_.size() < n) directions_.resize(n);
     skipped_.assign(n, false);
     force_break_.assign(n, false);
+    edge_widened_.assign(n, false);
     if (node_free_.size() < n) node_free_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       CandidateColumn& column = columns_[i];
@@ -271,6 +272,9 @@ class Planner {
       node_free_[k].assign(columns_[k].size(), 1);  // free variants, or the pose settled for
       return std::nullopt;
     }
+    if (found.edges_blocked && settings_.variants.widen_blocked_moves &&
+        widen_blocked_ends(path, processed, tool, first, found.failing_edges))
+      return std::nullopt;  // the ends of the blocked moves have more orientations now
     if (found.edges_blocked) {
       // No chain of free edges: keep every waypoint, take the shortest path over the free
       // poses, and break the toolpath at each colliding edge (the head reorients off the part
@@ -302,6 +306,65 @@ class Planner {
       return;
     }
     settle_unavoidable(l, w, tool, i, colliding);
+  }
+
+  //! Free poses at both ends of a move that collides in every pairing: the two waypoints get free
+  //! orientation variants near their own (the neighbours' first, then one round on a small cap),
+  //! once each, so the search may find a chain the head sweeps free before a break is needed.
+  //! Whether any waypoint got one.
+  bool widen_blocked_ends(const Toolpath& path, const std::vector<bool>& processed, int tool, std::size_t first,
+                          const std::vector<std::size_t>& failing_edges) {
+    bool widened = false;
+    for (const std::size_t c : failing_edges)
+      for (const std::size_t k : {first + c - 1, first + c}) {
+        if (edge_widened_[k]) continue;
+        edge_widened_[k] = true;
+        const std::size_t before = columns_[k].size();
+        if (k > 0) try_neighbour_variants(path.waypoints[k], tool, k);
+        if (k + 1 < path.waypoints.size()) try_following_variants(path.waypoints[k], tool, k);
+        draw_near_variants(path.waypoints[k], processed[k], tool, k);
+        if (columns_[k].size() == before) continue;
+        node_free_[k].resize(columns_[k].size(), 1);  // add_variant keeps only free candidates
+        ++result_.summary.collision.waypoints_widened_for_moves;
+        widened = true;
+      }
+    return widened;
+  }
+
+  //! One round of directions on a small cap around the waypoint's orientation, kept beside its
+  //! own candidates: what turns a blocked move free is a small change of tilt, not a large one.
+  void draw_near_variants(const Waypoint& w, bool processed, int tool, std::size_t i) {
+    const auto& vs = settings_.variants;
+    const double beta = processed ? vs.singular_cap_rad : std::min(vs.cap_rad, vs.move_cap_rad);
+    const Vec3 n = directions_[i][0];
+    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
+    const Vec3 e2 = n.cross(e1);
+    const double cos_beta = std::cos(beta);
+    for (int k = 0; k < vs.count; ++k) {
+      // Draws of their own (another stream than the colliding pose's rounds).
+      const std::uint64_t h = mix(~vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(k)));
+      const double u1 = double(h >> 11) * 0x1.0p-53;
+      const double u2 = double(mix(h) >> 11) * 0x1.0p-53;
+      const double cos_t = 1.0 - u1 * (1.0 - cos_beta);
+      const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+      const double phi = 2.0 * kPi * u2;
+      const Vec3 v = (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
+      if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
+      ++result_.summary.collision.variants_drawn;
+      add_variant(w, v, tool, i, nullptr);
+    }
+  }
+
+  //! The variants of the waypoint after, as try_neighbour_variants takes the one before's.
+  void try_following_variants(const Waypoint& w, int tool, std::size_t i) {
+    std::vector<Vec3>& dirs = directions_[i];
+    for (const CandidateNode& next : columns_[i + 1]) {
+      if (next.variant == 0) continue;
+      const Vec3 v = directions_[i + 1][std::size_t(next.variant)];
+      if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
+        continue;
+      add_variant(w, v, tool, i, nullptr);
+    }
   }
 
   //! The free variants of the waypoint before come first: neighbours that share an orientation
@@ -517,11 +580,16 @@ class Planner {
   std::array<double, 2> collision_break_resume(const TrajectoryPoint& prev, const Waypoint& w, const AxisConfig& q,
                                                std::size_t i, std::size_t layer, int tool) {
     if (!settings_.validity) return q.rotary_rad;
+    const MachineProfile& profile = model_.profile();
+    const double length = (w.position_mm - prev.waypoint.position_mm).norm();
     auto free_resume = [&](const std::array<double, 2>& rotary) {
       AxisConfig r;
       r.rotary_rad = rotary;
       r.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, rotary, model_.tool_offset(tool));
       if (!model_.linear_in_range(r.linear_mm)) return false;
+      // The resumed segment turns from r to q: it must still hold the tip inside the band.
+      const double time = segment_time_s(r, q, length, settings_.target_speed_mm_s, profile);
+      if (time > 0.0 && length / time < profile.tip_speed_min_mm_s * (1.0 + settings_.break_margin)) return false;
       return settings_.validity->is_valid({&prev.waypoint, r, tool}) &&
              (!settings_.motion || settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool}));
     };
@@ -578,6 +646,7 @@ class Planner {
   //! Per waypoint of the toolpath: the singular axis's value where its nozzle axis leaves it open.
   std::vector<double> singular_hint_;
   std::vector<bool> force_break_;         //!< the edge into this waypoint collides: break before it
+  std::vector<bool> edge_widened_;        //!< given variants for a blocked move already
   //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,
   //! not bools: the checks may fill them from several threads.
   std::vector<std::vector<signed char>> node_free_;

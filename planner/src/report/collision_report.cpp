@@ -35,6 +35,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"variants_drawn", cs.variants_drawn},
           {"unavoidable", cs.unavoidable.size()},
           {"unavoidable_list", std::move(unavoidable_list)},
+          {"waypoints_widened_for_moves", cs.waypoints_widened_for_moves},
           {"edge_fallbacks", cs.edge_fallbacks},
           {"breaks_for_collision", cs.breaks_for_collision},
           {"resumes_moved", cs.resumes_moved},

@@ -52,6 +52,10 @@ struct PlannerSettings {
     int count = 8;                          //!< k samples per round
     double cap_rad = deg_to_rad(45.0);      //!< beta around an ordinary orientation
     double singular_cap_rad = deg_to_rad(10.0);  //!< beta around a singularity-processed one
+    //! A move that collides in every pairing of its waypoints' poses: both waypoints get free
+    //! variants on this cap (beta) before the toolpath is broken there; false breaks at once.
+    bool widen_blocked_moves = true;
+    double move_cap_rad = deg_to_rad(15.0);
     double widen = 1.1;                     //!< beta grows by this while no variant is free
     int max_rounds = 12;
     std::uint64_t seed = 1;
@@ -116,6 +120,8 @@ struct CollisionSummary {
   //! Stretches where no collision-free chain of edges existed: planned without the edge check,
   //! with a break at each colliding edge of the chosen path.
   std::size_t edge_fallbacks = 0;
+  //! Waypoints at the ends of such a move given free variants near their orientation first.
+  std::size_t waypoints_widened_for_moves = 0;
   std::size_t breaks_for_collision = 0;
   //! Breaks whose arrival pose collided at the resume, resumed in another free candidate instead.
   std::size_t resumes_moved = 0;
