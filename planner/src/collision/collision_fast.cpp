@@ -30,6 +30,9 @@ constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many lea
 //! once for the chunk, not once per bead, and Embree visits fewer leaves. A chunk stays small
 //! (at most this many beads, its box's diagonal at most this long): a box larger than its beads
 //! reaches spheres they do not, and its beads are then tested one by one.
+//! A bead's core point counts as inside the head only this far within every face plane.
+constexpr double kInsideMarginMm = 1e-9;
+
 constexpr std::size_t kChunkBeads = 16;
 constexpr double kChunkDiagonalMm = 3.0;
 
@@ -165,6 +168,10 @@ struct FastCollisionChecker::Impl {
     double grow = 0.0;
     bool found = false;                   //!< the answer
     bool near = false;                    //!< some obstacle's box came within the sphere
+    //! Set (a pose's query, grow 0): a bead whose core point lies inside every face plane of the
+    //! screen proves the pose colliding, and the query stops there (`proven`).
+    bool prove_inside = false;
+    bool proven = false;
     std::size_t beads = 0;                //!< beads tested one by one
     PartFramePlanes* planes = nullptr;    //!< the screen's face planes in the part frame
     std::size_t last_plane = 0;           //!< the face plane that separated last
@@ -396,12 +403,25 @@ struct FastCollisionChecker::Impl {
   }
 
   //! beyond_a_face for the bead in the part frame: three products a plane instead of moving the
-  //! bead into the head frame first. Every plane is tried.
-  static bool bead_beyond_a_face(Query& q, const Bead& b) {
-    return a_plane_separates(q, q.screen->planes.size(), [&](const Eigen::Vector4d& p) {
+  //! bead into the head frame first. Every plane is tried. When none separates, `core_inside`
+  //! (if given) says whether a point of the bead's core (an end or the middle of its mid-line, a
+  //! corner of its rectangle) lies inside every plane: inside the screen, so the bead meets it.
+  static bool bead_beyond_a_face(Query& q, const Bead& b, bool* core_inside = nullptr) {
+    // Per point, its largest plane distance so far: a, b, the middle, a -+ span, b -+ span.
+    std::array<double, 7> deepest;
+    deepest.fill(-std::numeric_limits<double>::infinity());
+    const bool separated = a_plane_separates(q, q.screen->planes.size(), [&](const Eigen::Vector4d& p) {
       const Vec3 n = p.head<3>();
-      return std::min(n.dot(b.a_mm), n.dot(b.b_mm)) - std::abs(n.dot(b.span_mm)) > p.w() + b.rounding_mm + q.grow;
+      const double da = n.dot(b.a_mm) - p.w(), db = n.dot(b.b_mm) - p.w(), ds = n.dot(b.span_mm);
+      if (core_inside) {
+        const std::array<double, 7> at{da, db, 0.5 * (da + db), da - ds, da + ds, db - ds, db + ds};
+        for (std::size_t k = 0; k < at.size(); ++k) deepest[k] = std::max(deepest[k], at[k]);
+      }
+      return std::min(da, db) - std::abs(ds) > b.rounding_mm + q.grow;
     });
+    if (!separated && core_inside)
+      *core_inside = *std::min_element(deepest.begin(), deepest.end()) < -kInsideMarginMm;
+    return separated;
   }
 
   //! Whether the bead counts for the query: within the sphere, of order <= limit and not screened
@@ -410,8 +430,14 @@ struct FastCollisionChecker::Impl {
     if (b.order > q.limit) return false;
     ++q.beads;
     if (bead_distance(b, q.centre) > q.radius) return false;
-    if (q.screen && bead_beyond_a_face(q, b)) return false;
+    bool inside = false;
+    if (q.screen && bead_beyond_a_face(q, b, q.prove_inside ? &inside : nullptr)) return false;
     q.found = true;
+    if (inside) {
+      q.proven = true;
+      args->query->radius = 0.0f;  // the pose collides: nothing else is needed
+      return true;
+    }
     if (q.window) {
       q.window->beads.push_back(&b);
       return false;
@@ -591,8 +617,13 @@ struct FastCollisionChecker::Impl {
                 .radius = shape.bounding_radius_mm,
                 .window = &w,
                 .screen = &shape.hull,
-                .to_head = &to_head};
+                .to_head = &to_head,
+                .prove_inside = true};
     run(stats, query);
+    if (query.proven) {
+      ++stats.decided_colliding_by_planes;
+      return false;
+    }
     if (!query.near) {
       ++stats.decided_free_early;
       return true;

@@ -18,6 +18,7 @@ CollisionStats& CollisionStats::operator+=(const CollisionStats& o) {
   edges_free_early += o.edges_free_early;
   decided_free_by_planes += o.decided_free_by_planes;
   decided_by_platform += o.decided_by_platform;
+  decided_colliding_by_planes += o.decided_colliding_by_planes;
   passed_to_fcl += o.passed_to_fcl;
   confirmed_colliding_by_fcl += o.confirmed_colliding_by_fcl;
   beads_tested += o.beads_tested;

@@ -27,6 +27,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"poses_decided_early_share", poses ? double(early) / double(poses) : 1.0},
           {"poses_free_by_face_planes", c.decided_free_by_planes},
           {"poses_colliding_by_platform_test", c.decided_by_platform},
+          {"poses_colliding_by_face_planes", c.decided_colliding_by_planes},
           {"poses_passed_to_fcl", c.passed_to_fcl},
           {"poses_confirmed_colliding_by_fcl", c.confirmed_colliding_by_fcl},
           {"waypoints_needing_variants", cs.waypoints_colliding},

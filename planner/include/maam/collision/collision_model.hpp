@@ -43,6 +43,8 @@ struct CollisionStats {
   //! Poses near material that the head's face planes prove free (no bead left to test).
   std::size_t decided_free_by_planes = 0;
   std::size_t decided_by_platform = 0;    //!< poses proven colliding by the exact platform-triangle test
+  //! Poses proven colliding by a bead whose core point lies inside every face plane of the head.
+  std::size_t decided_colliding_by_planes = 0;
   std::size_t passed_to_fcl = 0;          //!< poses handed to FCL (the beads near the head, the frame parts)
   std::size_t confirmed_colliding_by_fcl = 0;  //!< of those, found colliding
   CollisionStats& operator+=(const CollisionStats& o);
