@@ -299,7 +299,7 @@ class Planner {
     // Depths are costly and only matter when no variant is free: the colliding candidates are
     // collected now (the waypoint's own poses first) and ranked at the end.
     CandidateColumn colliding(own.begin(), own.end());
-    if (i > 0) try_neighbour_variants(w, tool, i);
+    if (i > 0) try_neighbour_variants(w, tool, i, i - 1);
     draw_cap_variants(w, processed, tool, i, colliding);
     if (!columns_[i].empty()) {
       ++summary.waypoints_freed;
@@ -320,8 +320,8 @@ class Planner {
         if (edge_widened_[k]) continue;
         edge_widened_[k] = true;
         const std::size_t before = columns_[k].size();
-        if (k > 0) try_neighbour_variants(path.waypoints[k], tool, k);
-        if (k + 1 < path.waypoints.size()) try_following_variants(path.waypoints[k], tool, k);
+        if (k > 0) try_neighbour_variants(path.waypoints[k], tool, k, k - 1);
+        if (k + 1 < path.waypoints.size()) try_neighbour_variants(path.waypoints[k], tool, k, k + 1);
         draw_near_variants(path.waypoints[k], processed[k], tool, k);
         if (columns_[k].size() == before) continue;
         node_free_[k].resize(columns_[k].size(), 1);  // add_variant keeps only free candidates
@@ -336,44 +336,25 @@ class Planner {
   void draw_near_variants(const Waypoint& w, bool processed, int tool, std::size_t i) {
     const auto& vs = settings_.variants;
     const double beta = processed ? vs.singular_cap_rad : std::min(vs.cap_rad, vs.move_cap_rad);
-    const Vec3 n = directions_[i][0];
-    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
-    const Vec3 e2 = n.cross(e1);
     const double cos_beta = std::cos(beta);
     for (int k = 0; k < vs.count; ++k) {
       // Draws of their own (another stream than the colliding pose's rounds).
       const std::uint64_t h = mix(~vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(k)));
-      const double u1 = double(h >> 11) * 0x1.0p-53;
-      const double u2 = double(mix(h) >> 11) * 0x1.0p-53;
-      const double cos_t = 1.0 - u1 * (1.0 - cos_beta);
-      const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
-      const double phi = 2.0 * kPi * u2;
-      const Vec3 v = (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
+      const Vec3 v = cap_direction(directions_[i][0], cos_beta, h);
       if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
       ++result_.summary.collision.variants_drawn;
       add_variant(w, v, tool, i, nullptr);
     }
   }
 
-  //! The variants of the waypoint after, as try_neighbour_variants takes the one before's.
-  void try_following_variants(const Waypoint& w, int tool, std::size_t i) {
+  //! The free variants of a neighbour (`from`, the waypoint before for a colliding pose) come
+  //! first: neighbours that share an orientation keep the edges between them short, and short
+  //! sweeps stay free where random draws jump.
+  void try_neighbour_variants(const Waypoint& w, int tool, std::size_t i, std::size_t from) {
     std::vector<Vec3>& dirs = directions_[i];
-    for (const CandidateNode& next : columns_[i + 1]) {
-      if (next.variant == 0) continue;
-      const Vec3 v = directions_[i + 1][std::size_t(next.variant)];
-      if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
-        continue;
-      add_variant(w, v, tool, i, nullptr);
-    }
-  }
-
-  //! The free variants of the waypoint before come first: neighbours that share an orientation
-  //! keep the edges between them short, and short sweeps stay free where random draws jump.
-  void try_neighbour_variants(const Waypoint& w, int tool, std::size_t i) {
-    std::vector<Vec3>& dirs = directions_[i];
-    for (const CandidateNode& prev : columns_[i - 1]) {
-      if (prev.variant == 0) continue;
-      const Vec3 v = directions_[i - 1][std::size_t(prev.variant)];
+    for (const CandidateNode& other : columns_[from]) {
+      if (other.variant == 0) continue;
+      const Vec3 v = directions_[from][std::size_t(other.variant)];
       if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
         continue;
       add_variant(w, v, tool, i, nullptr);
@@ -385,21 +366,13 @@ class Planner {
   void draw_cap_variants(const Waypoint& w, bool processed, int tool, std::size_t i, CandidateColumn& colliding) {
     const auto& vs = settings_.variants;
     CollisionSummary& summary = result_.summary.collision;
-    const Vec3 n = directions_[i][0];
-    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
-    const Vec3 e2 = n.cross(e1);
     double beta = processed ? vs.singular_cap_rad : vs.cap_rad;
     for (int round = 0; round < vs.max_rounds && columns_[i].empty(); ++round, beta *= vs.widen) {
       ++summary.variant_rounds;
       const double cos_beta = std::cos(std::min(beta, kPi));
       for (int k = 0; k < vs.count; ++k) {
         const std::uint64_t h = mix(vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(round) * 131u + std::uint64_t(k)));
-        const double u1 = double(h >> 11) * 0x1.0p-53;
-        const double u2 = double(mix(h) >> 11) * 0x1.0p-53;
-        const double cos_t = 1.0 - u1 * (1.0 - cos_beta);  // uniform in area on the cap
-        const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
-        const double phi = 2.0 * kPi * u2;
-        const Vec3 v = (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
+        const Vec3 v = cap_direction(directions_[i][0], cos_beta, h);
         if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
         ++summary.variants_drawn;
         add_variant(w, v, tool, i, &colliding);
@@ -441,6 +414,18 @@ class Planner {
       return;
     }
     columns_[i].push_back(*best);
+  }
+
+  //! The direction draw `h` gives on the cap n'.n >= cos_beta, uniform in area.
+  static Vec3 cap_direction(const Vec3& n, double cos_beta, std::uint64_t h) {
+    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY())).normalized();
+    const Vec3 e2 = n.cross(e1);
+    const double u1 = double(h >> 11) * 0x1.0p-53;
+    const double u2 = double(mix(h) >> 11) * 0x1.0p-53;
+    const double cos_t = 1.0 - u1 * (1.0 - cos_beta);
+    const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+    const double phi = 2.0 * kPi * u2;
+    return (cos_t * n + sin_t * (std::cos(phi) * e1 + std::sin(phi) * e2)).normalized();
   }
 
   static std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser: platform-independent draws
