@@ -109,8 +109,7 @@ void report_progress(const Progress& progress, const char* stage, double share) 
 }
 
 StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& profile, PlannerSettings settings,
-                                 const std::vector<std::string>& header, const StrategyRun& run,
-                                 const Progress& progress = {}) {
+                                 const std::vector<std::string>& header, const StrategyRun& run) {
   StrategyOutput out;
   const auto t_start = Clock::now();
   std::optional<PoseChecker> poses;
@@ -155,7 +154,6 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   };
   out.plan = plan(job, profile, settings);
   const double planned_s = seconds_since(t_start);
-  report_progress(progress, "writing", 1.0);
   const auto t_finish = Clock::now();
   out.written = writer.finish();
   text.flush();
@@ -283,7 +281,7 @@ StrategyOutputs plan_strategies(const PipelineOptions& options, const PrintJob& 
   report_progress(options.progress, "planning", 0.0);
   const StrategyRun main_run{.out = options.gcode_out, .keep_text = true, .checks = true,
                              .keep_segments = options.report_html};
-  out.main = plan_write_verify(job, profile, main_settings, header, main_run, options.progress);
+  out.main = plan_write_verify(job, profile, main_settings, header, main_run);
   if (options.compare_baseline) out.other = other.get();
   return out;
 }

@@ -39,8 +39,9 @@ struct PipelineOptions {
   //! re-read keeping its segments, for the figures.
   bool report_html = false;
   //! Called on the calling thread as the run goes: the stage ("reading", "thickness", "collision
-  //! set-up", "planning", "writing", "checking") and the share of it done, 0 to 1. For progress
-  //! displays only: nothing else depends on it.
+  //! set-up", "planning", and "checking" for G-code input; a waypoint folder's plan is written and
+  //! re-read while it is planned) and the share of it done, 0 to 1. For progress displays only:
+  //! nothing else depends on it.
   std::function<void(const char* stage, double share)> progress;
   //! Set: the G-code is written there as it is planned (PipelineResult::gcode stays empty); a run
   //! that throws leaves it unfinished, so write to a temporary file and rename it when done.

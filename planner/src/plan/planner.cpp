@@ -337,28 +337,34 @@ class Planner {
     const auto& vs = settings_.variants;
     const double beta = processed ? vs.singular_cap_rad : std::min(vs.cap_rad, vs.move_cap_rad);
     const double cos_beta = std::cos(beta);
+    std::vector<Vec3> drawn;
     for (int k = 0; k < vs.count; ++k) {
       // Draws of their own (another stream than the colliding pose's rounds).
       const std::uint64_t h = mix(~vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(k)));
       const Vec3 v = cap_direction(directions_[i][0], cos_beta, h);
       if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
       ++result_.summary.collision.variants_drawn;
-      add_variant(w, v, tool, i, nullptr);
+      drawn.push_back(v);
     }
+    add_variants(w, drawn, tool, i, nullptr);
   }
 
   //! The free variants of a neighbour (`from`, the waypoint before for a colliding pose) come
   //! first: neighbours that share an orientation keep the edges between them short, and short
   //! sweeps stay free where random draws jump.
   void try_neighbour_variants(const Waypoint& w, int tool, std::size_t i, std::size_t from) {
-    std::vector<Vec3>& dirs = directions_[i];
+    const std::vector<Vec3>& dirs = directions_[i];
+    std::vector<Vec3> taken;
+    const auto known = [](const auto& list, std::size_t from_index, const Vec3& v) {
+      return std::any_of(list.begin() + std::ptrdiff_t(from_index), list.end(),
+                         [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; });
+    };
     for (const CandidateNode& other : columns_[from]) {
       if (other.variant == 0) continue;
       const Vec3 v = directions_[from][std::size_t(other.variant)];
-      if (std::any_of(dirs.begin() + 1, dirs.end(), [&](const Vec3& d) { return (d - v).squaredNorm() < 1e-24; }))
-        continue;
-      add_variant(w, v, tool, i, nullptr);
+      if (!known(dirs, 1, v) && !known(taken, 0, v)) taken.push_back(v);
     }
+    add_variants(w, taken, tool, i, nullptr);
   }
 
   //! Rounds of random directions on a cap around the waypoint's orientation, the cap widening each
@@ -370,28 +376,39 @@ class Planner {
     for (int round = 0; round < vs.max_rounds && columns_[i].empty(); ++round, beta *= vs.widen) {
       ++summary.variant_rounds;
       const double cos_beta = std::cos(std::min(beta, kPi));
+      std::vector<Vec3> drawn;
       for (int k = 0; k < vs.count; ++k) {
         const std::uint64_t h = mix(vs.seed ^ mix(std::uint64_t(w.id) * 0x9E3779B97F4A7C15ull + std::uint64_t(round) * 131u + std::uint64_t(k)));
         const Vec3 v = cap_direction(directions_[i][0], cos_beta, h);
         if (model_.chain().singular_angle(v) <= settings_.singular_angle_rad) continue;
         ++summary.variants_drawn;
-        add_variant(w, v, tool, i, &colliding);
+        drawn.push_back(v);
       }
+      add_variants(w, drawn, tool, i, &colliding);
     }
   }
 
-  //! Direction `v` becomes variant number dirs.size() of waypoint i: its free IK candidates join
-  //! the column, the colliding ones `colliding` (when given).
-  void add_variant(const Waypoint& w, const Vec3& v, int tool, std::size_t i, CandidateColumn* colliding) {
+  //! The directions become the next variants of waypoint i, in order: their free IK candidates
+  //! join the column, the colliding ones `colliding` (when given). Their poses are checked spread
+  //! over the cores; what joins where does not depend on how many there are.
+  void add_variants(const Waypoint& w, const std::vector<Vec3>& directions, int tool, std::size_t i,
+                    CandidateColumn* colliding) {
     std::vector<Vec3>& dirs = directions_[i];
     const int sa = model_.chain().singular_axis();
-    const int variant = int(dirs.size());
-    dirs.push_back(v);
     variant_scratch_.clear();
-    model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], variant, variant_scratch_);
-    for (const CandidateNode& node : variant_scratch_) {
-      if (settings_.validity->is_valid(pose(w, node, tool))) columns_[i].push_back(node);
-      else if (colliding) colliding->push_back(node);
+    for (const Vec3& v : directions) {
+      model_.candidates(w.position_mm, v, tool, machine_rotary_[std::size_t(sa)], int(dirs.size()), variant_scratch_);
+      dirs.push_back(v);
+    }
+    variant_free_.assign(variant_scratch_.size(), 0);
+    const auto check = [&](std::size_t k) {
+      variant_free_[k] = validity().is_valid(pose(w, variant_scratch_[k], tool)) ? 1 : 0;
+    };
+    if (for_each_) for_each_(variant_scratch_.size(), check);
+    else for (std::size_t k = 0; k < variant_scratch_.size(); ++k) check(k);
+    for (std::size_t k = 0; k < variant_scratch_.size(); ++k) {
+      if (variant_free_[k]) columns_[i].push_back(variant_scratch_[k]);
+      else if (colliding) colliding->push_back(variant_scratch_[k]);
     }
   }
 
@@ -626,7 +643,8 @@ class Planner {
   std::array<double, 2> machine_rotary_;
   std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
   std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
-  CandidateColumn variant_scratch_;       //!< one variant's IK candidates
+  CandidateColumn variant_scratch_;       //!< the IK candidates of the variants being added
+  std::vector<signed char> variant_free_;  //!< theirs: filled from several threads
   std::vector<bool> skipped_;             //!< waypoints left out for an unavoidable collision
   //! Per waypoint of the toolpath: the singular axis's value where its nozzle axis leaves it open.
   std::vector<double> singular_hint_;

@@ -25,9 +25,4 @@ nlohmann::ordered_json pose_check_json(const PoseCheck& c) {
                             c.max_orientation_error_deg <= kLimitDeg}};
 }
 
-void add_pose_check(nlohmann::ordered_json& report, std::string_view gcode, const MachineTrajectory& trajectory,
-                    const MachineProfile& profile) {
-  report["pose_check"] = pose_check_json(check_written_poses(gcode, trajectory, profile));
-}
-
 }  // namespace maam
