@@ -50,7 +50,7 @@ def plan(build, machine, folder, up, work, name, repeat):
     checks = max(1, c.get("pose_checks", 0))
     return {
         "name": name, "waypoints": waypoints, "wall_s": sorted(walls)[len(walls) // 2], "walls_s": walls,
-        "peak_mib": max(peaks), "timings_s": report["timings_s"],
+        "peak_mib": max(peaks), "timings_s": report["timings_s"], "memory_mib": report.get("memory_mib", {}),
         "breaks": report["breaks"]["count"], "breaks_per_1000": report["breaks"]["per_1000_waypoints"],
         "breaks_for_collision": c.get("breaks_for_collision", 0),
         "colliding_edges_printed": c.get("colliding_edges_printed", 0),
