@@ -30,11 +30,11 @@ constexpr double kProbeLeaves = 32.0;  // intervals worth at least this many lea
 //! once for the chunk, not once per bead, and Embree visits fewer leaves. A chunk stays small
 //! (at most this many beads, its box's diagonal at most this long): a box larger than its beads
 //! reaches spheres they do not, and its beads are then tested one by one.
-//! A bead's core point counts as inside the head only this far within every face plane.
-constexpr double kInsideMarginMm = 1e-9;
-
 constexpr std::size_t kChunkBeads = 16;
 constexpr double kChunkDiagonalMm = 3.0;
+
+//! A bead's core point counts as inside the head only this far within every face plane.
+constexpr double kInsideMarginMm = 1e-9;
 
 struct BeadChunk {
   Vec3 centre = Vec3::Zero();             //!< of the box around the beads' rectangles

@@ -324,7 +324,7 @@ class Planner {
         if (k + 1 < path.waypoints.size()) try_neighbour_variants(path.waypoints[k], tool, k, k + 1);
         draw_near_variants(path.waypoints[k], processed[k], tool, k);
         if (columns_[k].size() == before) continue;
-        node_free_[k].resize(columns_[k].size(), 1);  // add_variant keeps only free candidates
+        node_free_[k].resize(columns_[k].size(), 1);  // add_variants keeps only free candidates
         ++result_.summary.collision.waypoints_widened_for_moves;
         widened = true;
       }
