@@ -353,12 +353,9 @@ json collision_section(const PipelineOptions& options, const PrintJob& job, cons
   for (const CollisionRecord& u : summary.collision.unavoidable)
     unavoidable.push_back({{"layer", job.layers[u.layer].name}, {"waypoint_id", u.waypoint_id},
                            {"penetration_mm", u.penetration_mm}, {"skipped", u.skipped}});
-  json needing_variants = json::array();
-  for (const WaypointPlace& w : summary.collision.needing_variants)
-    needing_variants.push_back({{"layer", job.layers[w.layer].name}, {"waypoint_id", w.waypoint_id}});
-  json colliding_edges = json::array();
-  for (const WaypointPlace& e : summary.collision.colliding_edges)
-    colliding_edges.push_back({{"layer", job.layers[e.layer].name}, {"waypoint_id", e.waypoint_id}});
+  const auto layer_name = [&](std::size_t layer) { return json(job.layers[layer].name); };
+  json needing_variants = places_json(summary.collision.needing_variants, layer_name, "waypoint_id");
+  json colliding_edges = places_json(summary.collision.colliding_edges, layer_name, "waypoint_id");
   const CollisionModel& model = *collision->model;
   const CollisionModelFacts facts{model.head().hull.vertices.size(), profile.tip_clearance_mm,
                                   model.head().bounding_radius_mm,   model.beads().size(),

@@ -104,12 +104,9 @@ json report_of(const Conversion& c, const ToolpathGcodeReportContext& context) {
     for (const CollisionRecord& u : r.collision_summary.unavoidable)
       unavoidable.push_back({{"layer", u.layer}, {"line", u.waypoint_id}, {"penetration_mm", u.penetration_mm},
                              {"skipped", u.skipped}});
-    json needing_variants = json::array();
-    for (const WaypointPlace& w : r.collision_summary.needing_variants)
-      needing_variants.push_back({{"layer", w.layer}, {"line", w.waypoint_id}});
-    json colliding_edges = json::array();
-    for (const WaypointPlace& e : r.collision_summary.colliding_edges)
-      colliding_edges.push_back({{"layer", e.layer}, {"line", e.waypoint_id}});
+    const auto layer_index = [](std::size_t layer) { return json(layer); };
+    json needing_variants = places_json(r.collision_summary.needing_variants, layer_index, "line");
+    json colliding_edges = places_json(r.collision_summary.colliding_edges, layer_index, "line");
     const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
                                     r.beads, r.platform_triangles, r.sweep_inflation_mm};
     report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),

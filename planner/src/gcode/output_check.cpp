@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "maam/io/memory_streams.hpp"
+
 namespace maam {
 namespace {
 
@@ -173,12 +175,7 @@ OutputCheck OutputChecker::finish() {
 
 OutputCheck check_output_gcode(std::string_view gcode, const MachineProfile& profile) {
   OutputChecker checker(profile);
-  for (std::size_t pos = 0; pos < gcode.size();) {
-    std::size_t end = gcode.find('\n', pos);
-    if (end == std::string_view::npos) end = gcode.size();
-    checker.line(gcode.substr(pos, end - pos));
-    pos = end + 1;
-  }
+  for_each_line(gcode, [&](std::string_view line) { checker.line(line); });
   return checker.finish();
 }
 

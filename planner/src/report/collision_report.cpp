@@ -2,6 +2,14 @@
 
 namespace maam {
 
+nlohmann::ordered_json places_json(const std::vector<WaypointPlace>& places,
+                                   const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
+                                   const char* id_name) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const WaypointPlace& p : places) list.push_back({{"layer", layer(p.layer)}, {id_name, p.waypoint_id}});
+  return list;
+}
+
 nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSummary& cs,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
                                       nlohmann::ordered_json needing_variants_list,

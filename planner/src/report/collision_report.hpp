@@ -2,8 +2,10 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "maam/collision/collision_model.hpp"
 #include "maam/plan/planner.hpp"
@@ -19,6 +21,12 @@ struct CollisionModelFacts {
   std::size_t platform_triangles = 0;
   double sweep_inflation_mm = 0.0;
 };
+
+//! Waypoint places as the report lists them: {"layer": layer(place.layer), id_name: place.waypoint_id}
+//! (a waypoint id for a folder, an input line for G-code).
+nlohmann::ordered_json places_json(const std::vector<WaypointPlace>& places,
+                                   const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
+                                   const char* id_name);
 
 //! report["collision"] with collision checking on: the checkers' counters, what the planner did
 //! about collisions, `unavoidable_list` and `needing_variants_list` as the caller names the
