@@ -354,14 +354,12 @@ json collision_section(const PipelineOptions& options, const PrintJob& job, cons
     unavoidable.push_back({{"layer", job.layers[u.layer].name}, {"waypoint_id", u.waypoint_id},
                            {"penetration_mm", u.penetration_mm}, {"skipped", u.skipped}});
   const auto layer_name = [&](std::size_t layer) { return json(job.layers[layer].name); };
-  json needing_variants = places_json(summary.collision.needing_variants, layer_name, "waypoint_id");
-  json colliding_edges = places_json(summary.collision.colliding_edges, layer_name, "waypoint_id");
   const CollisionModel& model = *collision->model;
   const CollisionModelFacts facts{model.head().hull.vertices.size(), profile.tip_clearance_mm,
                                   model.head().bounding_radius_mm,   model.beads().size(),
                                   model.platform().size(),           model.settings().sweep_inflation_mm};
-  return collision_json(collision->stats(), summary.collision, facts, std::move(unavoidable), std::move(needing_variants),
-                        std::move(colliding_edges), "the comparison strategy is planned without collision checking");
+  return collision_json(collision->stats(), summary.collision, facts, std::move(unavoidable), layer_name, "waypoint_id",
+                        "the comparison strategy is planned without collision checking");
 }
 
 json thickness_json(const ThicknessStats& stats, const MachineProfile& profile) {
@@ -518,6 +516,7 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   PlannerSettings main_settings = settings;
   main_settings.strategy = options.baseline_output ? Strategy::baseline : Strategy::singularity_aware;
   main_settings.variants.skip_unavoidable = options.skip_unavoidable_collisions;
+  main_settings.check_travels = options.check_travels;
   if (options.progress) {
     const double total = double(std::max<std::size_t>(1, job.waypoint_count()));
     main_settings.progress = [&options, total](std::size_t done) { options.progress("planning", double(done) / total); };

@@ -346,6 +346,8 @@ ToolpathGcodeConverter::UnitPlan ToolpathGcodeConverter::plan_unit(const UnitWay
   PlannerSettings unit_settings = settings_;
   unit_settings.start_rotary_rad = words_.current().axes.rotary_rad;
   unit_settings.deadline = deadline;
+  // The host's own travels are written, not the planner's.
+  unit_settings.check_travels = false;
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   std::vector<FastCollisionChecker> siblings;  // one per further core: the plan does not depend on them
@@ -394,6 +396,7 @@ void ToolpathGcodeConverter::record_plan(const UnitWaypoints& waypoints, const P
   r.edge_fallbacks += c.edge_fallbacks;
   r.breaks_for_collision += c.breaks_for_collision;
   r.resumes_moved += c.resumes_moved;
+  r.speed_resumes_moved += c.speed_resumes_moved;
   r.colliding_edges_printed += c.colliding_edges_printed;
   for (const WaypointPlace& e : c.colliding_edges) r.colliding_edges.push_back({layer, line_of(e.waypoint_id)});
   for (const CollisionRecord& u : c.unavoidable)

@@ -105,13 +105,10 @@ json report_of(const Conversion& c, const ToolpathGcodeReportContext& context) {
       unavoidable.push_back({{"layer", u.layer}, {"line", u.waypoint_id}, {"penetration_mm", u.penetration_mm},
                              {"skipped", u.skipped}});
     const auto layer_index = [](std::size_t layer) { return json(layer); };
-    json needing_variants = places_json(r.collision_summary.needing_variants, layer_index, "line");
-    json colliding_edges = places_json(r.collision_summary.colliding_edges, layer_index, "line");
     const CollisionModelFacts facts{r.head_hull_vertices, profile.tip_clearance_mm, r.head_bounding_radius_mm,
                                     r.beads, r.platform_triangles, r.sweep_inflation_mm};
     report["collision"] = collision_json(r.collision_stats, r.collision_summary, facts, std::move(unavoidable),
-                                         std::move(needing_variants), std::move(colliding_edges),
-                                         "each unit is checked against the platform and every bead printed before it");
+                                         layer_index, "line", "each unit is checked against the platform and every bead printed before it");
   } else {
     report["collision"] = {{"enabled", false}, {"note", "collision checking was off"}};
   }

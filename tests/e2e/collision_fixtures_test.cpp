@@ -9,6 +9,7 @@
 #include "e2e_support.hpp"
 #include "maam/collision/collision_fast.hpp"
 #include "maam/collision/collision_model.hpp"
+#include "maam/fixtures/collision_fixtures.hpp"
 #include "maam/fixtures/large_print.hpp"
 #include "maam/plan/planner.hpp"
 #include "maam/pipeline.hpp"
@@ -137,5 +138,58 @@ TEST(CollisionProneLargePrint, CollidingEdgesPrintedAreListedAfterTheirBreaks) {
   }
   std::filesystem::remove_all(dir);
 }
+//! The highest machine Z the G-code's moves reach.
+double highest_z(const std::string& gcode) {
+  double top = -1e9;
+  for (std::size_t at = gcode.find(" Z"); at != std::string::npos; at = gcode.find(" Z", at + 2))
+    top = std::max(top, std::strtod(gcode.c_str() + at + 2, nullptr));
+  return top;
+}
+
+struct WallCase {
+  int wall_layers;
+  double gap_mm;
+  bool over_the_top;  //!< the higher lift is not enough: the travel must rise to the safe height
+};
+
+class TravelOverAWall : public ::testing::TestWithParam<WallCase> {};
+
+TEST_P(TravelOverAWall, IsReRoutedAndTheWrittenTravelIsFree) {
+  const WallCase& w = GetParam();
+  const std::filesystem::path dir = test::scratch_dir("wall_between_paths_" + std::to_string(w.wall_layers));
+  write_reference_model(make_wall_between_paths(w.wall_layers, w.gap_mm), dir);
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  o.compare_baseline = false;
+  const PipelineResult on = run_pipeline(o);
+  const auto c = nlohmann::json::parse(on.report_json)["collision"];
+  EXPECT_EQ(c["travels_checked"], w.wall_layers + 1) << "one travel per path after the first";
+  EXPECT_EQ(c["travels_colliding"], 1);
+  EXPECT_EQ(c["travels_rerouted"], 1);
+  EXPECT_EQ(c["travels_unavoidable"], 0) << c["travels_unavoidable_list"].dump();
+  const test::CollisionRecheck check = test::recheck_collisions(o, on.gcode);
+  EXPECT_EQ(check.unmatched, 0u);
+  EXPECT_EQ(check.colliding_poses + check.colliding_edges, 0u) << "first at G-code line " << check.first_colliding_line;
+  EXPECT_GT(check.travel_moves, 2u * std::size_t(w.wall_layers));
+  EXPECT_EQ(check.colliding_travel_moves, 0u) << "first at G-code line " << check.first_colliding_travel_line;
+  // The first route that is free: the higher lift, or over the top at the safe height.
+  const MachineProfile profile = load_machine_profile(o.machine);
+  if (w.over_the_top) EXPECT_GE(highest_z(on.gcode), profile.travel.safe_z_mm - 1e-9);
+  else EXPECT_LT(highest_z(on.gcode), profile.travel.safe_z_mm);
+
+  // Unchecked, the profile's travel goes through the wall: the recheck sees it, the report does not.
+  o.check_travels = false;
+  const PipelineResult off = run_pipeline(o);
+  EXPECT_EQ(nlohmann::json::parse(off.report_json)["collision"]["travels_checked"], 0);
+  const test::CollisionRecheck bad = test::recheck_collisions(o, off.gcode);
+  EXPECT_GT(bad.colliding_travel_moves, 0u);
+  EXPECT_LT(highest_z(off.gcode), profile.travel.safe_z_mm);
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixture, TravelOverAWall,
+                         ::testing::Values(WallCase{10, 6.0, false}, WallCase{25, 12.0, true}),
+                         [](const auto& param_info) { return param_info.param.over_the_top ? "TallWall" : "LowWall"; });
+
 }  // namespace
 }  // namespace maam

@@ -62,25 +62,33 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
     start = end + 1;
   }
 
-  // Modal axis words: a move keeps the values it does not name.
+  // Modal axis words: a move keeps the values it does not name. A T word changes the tool.
   std::vector<AxisConfig> axes(lines.size() + 1);
+  std::vector<int> tool(lines.size() + 1, 0);
+  std::vector<bool> moves(lines.size() + 1, false);
   AxisConfig current;
+  int current_tool = 0;
   const char letters[5] = {profile.linear[0].letter, profile.linear[1].letter, profile.linear[2].letter,
                            profile.rotary[0].letter, profile.rotary[1].letter};
   for (std::size_t i = 0; i < lines.size(); ++i) {
     GcodeWords words;
-    if (parse_gcode_words(lines[i].substr(0, lines[i].find(';')), words).empty())
+    if (parse_gcode_words(lines[i].substr(0, lines[i].find(';')), words).empty()) {
+      if (words.has('T') && !words.is_flag('T')) current_tool = int(words.get('T'));
       for (int k = 0; k < 5; ++k)
         if (words.has(letters[k]) && !words.is_flag(letters[k])) {
+          moves[i + 1] = true;
           const double v = words.get(letters[k]);
           if (k < 3) current.linear_mm[k] = v;
           else current.rotary_rad[std::size_t(k - 3)] = deg_to_rad(v);
         }
+    }
     axes[i + 1] = current;  // 1-based line numbers
+    tool[i + 1] = current_tool;
   }
 
   CollisionRecheck out;
   std::size_t next = 0;
+  std::vector<std::size_t> ids(stats.segments.size(), order.size());  // per extruding move: its waypoint
   for (std::size_t k = 0; k < stats.segments.size(); ++k) {
     const ExecutedSegment& s = stats.segments[k];
     std::size_t j = next;
@@ -90,8 +98,9 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
       continue;
     }
     next = j;  // a resumed path repeats its first waypoint: do not move past it
-    if (k % stride != 0) continue;
     const std::size_t id = order[j]->id;
+    ids[k] = id;
+    if (k % stride != 0) continue;
     const AxisConfig& q = axes[s.line];
     ++out.poses;
     if (!exact.pose_free(q, s.tool, id)) {
@@ -104,6 +113,24 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
       return exact.inflated_pose_free(x, s.tool, id, level);
     });
     if (!edge_free && out.colliding_edges++ == 0 && out.colliding_poses == 0) out.first_colliding_line = s.line;
+  }
+
+  // Travels: what is printed before the next extruding move's start (its waypoint's predecessor
+  // in print order), or everything after the last one.
+  if (stats.segments.empty()) return out;
+  const std::size_t last_id = order.empty() ? 0 : order.back()->id;
+  std::size_t k = 0, travel = 0;
+  for (std::size_t line = stats.segments.front().line + 1; line <= lines.size(); ++line) {
+    while (k < stats.segments.size() && stats.segments[k].line < line) ++k;
+    if (!moves[line] || (k < stats.segments.size() && stats.segments[k].line == line)) continue;
+    if (travel++ % stride != 0) continue;
+    std::size_t limit = last_id;
+    if (k < stats.segments.size() && ids[k] < order.size()) limit = ids[k] > 0 ? ids[k] - 1 : 0;
+    ++out.travel_moves;
+    const bool free = model.sweep_free(axes[line - 1], axes[line], tool[line], nullptr, [&](const AxisConfig& x, std::size_t level) {
+      return exact.inflated_pose_free(x, tool[line], limit, level);
+    });
+    if (!free && out.colliding_travel_moves++ == 0) out.first_colliding_travel_line = line;
   }
   return out;
 }

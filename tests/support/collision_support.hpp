@@ -26,14 +26,21 @@ struct CollisionRecheck {
   std::size_t colliding_edges = 0;
   std::size_t first_colliding_line = 0;
   std::size_t unmatched = 0;              //!< move ends that match no input waypoint
+  //! Moves that do not extrude (lifts, rises, crossings, descents), after the first extruding move,
+  //! checked as sweeps with the tool then active against the material printed before the next
+  //! extruding move.
+  std::size_t travel_moves = 0;
+  std::size_t colliding_travel_moves = 0;
+  std::size_t first_colliding_travel_line = 0;
 };
 
 //! The input read as the pipeline reads it (waypoints, then thickness from the layer surfaces).
 PrintJob read_job(const PipelineOptions& options, const MachineProfile& profile);
 
 //! Re-reads the input as the pipeline does (waypoints, thickness), takes the machine axes of each
-//! extruding move from the G-code words, and checks every `stride`-th move's end pose and sweep
-//! with the brute-force exact checker against the material printed before it.
+//! extruding move from the G-code words, and checks every `stride`-th move's end pose and sweep,
+//! and every `stride`-th travel move's sweep, with the brute-force exact checker against the
+//! material printed before it.
 CollisionRecheck recheck_collisions(const PipelineOptions& options, const std::string& gcode, std::size_t stride = 1);
 
 //! The same against a given job (print order = waypoint ids) on a given machine.

@@ -26,6 +26,9 @@ struct PipelineOptions {
   //! A waypoint whose every orientation variant collides is left out (and reported) instead of
   //! printed with the least-penetrating variant.
   bool skip_unavoidable_collisions = false;
+  //! With collision checking: travels between paths checked and re-routed where they collide;
+  //! false leaves the profile's travels unchecked.
+  bool check_travels = true;
   bool baseline_output = false;           //!< write the comparison strategy instead of the plan
   bool compare_baseline = true;           //!< also plan the comparison strategy for the report
   std::optional<double> singular_angle_deg;  //!< overrides the profile

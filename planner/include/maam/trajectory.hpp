@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "maam/machine/kinematics.hpp"
+#include "maam/machine/travel_route.hpp"
 #include "maam/waypoint.hpp"
 
 namespace maam {
@@ -23,6 +24,9 @@ struct TrajectoryPath {
   std::size_t toolpath = 0;               //!< index into Layer::toolpaths
   int tool = 0;                           //!< index into MachineProfile::tools
   bool after_break = false;
+  //! How the travel into this path goes (the one from the previous path's end); the profile's
+  //! unless the planner found that one colliding.
+  TravelRoute arrival;
   std::vector<TrajectoryPoint> points;
 };
 

@@ -11,6 +11,7 @@
 #include "maam/error.hpp"
 #include "maam/gcode/gcode_move_writer.hpp"
 #include "maam/gcode/line_interpolation.hpp"
+#include "maam/machine/travel_route.hpp"
 #include "maam/machine/feed.hpp"
 
 namespace maam {
@@ -71,16 +72,16 @@ class Writer {
       if (path.layer < layer_names.size() && !layer_names[path.layer].empty())
         line_text(";LAYER_NAME:" + layer_names[path.layer]);
     }
-    if (!first_) leave();
+    if (!first_) leave(path.arrival);
     // The first path selects its tool explicitly: the machine may hold any tool before.
-    if (first_ || path.tool != tool_) change_tool(path.tool, !first_);
-    arrive(path.points.front());
+    if (first_) change_tool(path.tool, false);
+    arrive(path.points.front(), path.tool, path.arrival);
     print(path);
     first_ = false;
   }
 
   WriteStats finish() {
-    if (!first_) leave();
+    if (!first_) leave(TravelRoute{});
     for (const auto& g : profile_.end_gcode) line_text(g);
     flush();
     return stats_;
@@ -260,16 +261,13 @@ class Writer {
   }
 
   //! End of a path: retract, then lift the tip along its nozzle axis.
-  void leave() {
+  void leave(const TravelRoute& route) {
     if (!retracted_) {
       extrude_only(-profile_.travel.retract_mm);
       retracted_ = true;
     }
-    const ToolPose pose = chain_.forward(cur().axes, offset(tool_));
-    const Vec3 lifted = pose.tip_mm + profile_.travel.lift_mm * pose.axis;
-    AxisConfig q = cur().axes;
-    q.linear_mm = chain_.linear_for(lifted, q.rotary_rad, offset(tool_));
-    travel(written(q, lifted, tool_));
+    const TravelPose lifted = lifted_pose(chain_, profile_, cur().axes, tool_, route);
+    travel(written(lifted.axes, *lifted.tip_mm, tool_));
   }
 
   void change_tool(int tool, bool counts) {
@@ -283,30 +281,18 @@ class Writer {
     if (counts) ++stats_.tool_changes;
   }
 
-  //! From wherever the head is (lifted) to `start`: over it at a safe height when the rotaries
-  //! turn far, to the start lifted along its axis, down onto it, unretract.
-  void arrive(const TrajectoryPoint& start) {
+  //! From wherever the head is (lifted) to `start` by the route the planner chose, the tool changed
+  //! where the route says, then unretract.
+  void arrive(const TrajectoryPoint& start, int tool, const TravelRoute& route) {
     ++stats_.travels;
-    const WrittenPose target = written(start, tool_);
-    const ToolPose pose = chain_.forward(target.axes, offset(tool_));
-    const Vec3 lifted_tip = pose.tip_mm + profile_.travel.lift_mm * pose.axis;
-    AxisConfig above = target.axes;
-    above.linear_mm = chain_.linear_for(lifted_tip, above.rotary_rad, offset(tool_));
-
-    const double turn_rad = std::max(std::abs(target.axes.rotary_rad[0] - cur().axes.rotary_rad[0]),
-                                     std::abs(target.axes.rotary_rad[1] - cur().axes.rotary_rad[1]));
-    const double safe_z = profile_.travel.safe_z_mm;
-    if (safe_z > 0.0 && turn_rad > profile_.travel.reorient_threshold_rad) {
-      AxisConfig up = cur().axes;
-      up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
-      const double z_up = up.linear_mm.z();
-      travel(written_machine(up));
-      AxisConfig over = above;
-      over.linear_mm.z() = z_up;
-      travel(written_machine(over));
+    const WrittenPose target = written(start, tool);
+    const std::vector<TravelPose> poses = arrival_poses(chain_, profile_, cur().axes, tool_, target.axes, tool, route);
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      const TravelPose& p = poses[k];
+      if (p.tool != tool_) change_tool(p.tool, true);
+      if (k + 1 == poses.size()) travel(target);
+      else travel(p.tip_mm ? written(p.axes, *p.tip_mm, tool_) : written_machine(p.axes));
     }
-    travel(written(above, lifted_tip, tool_));
-    travel(target);
     if (retracted_) {
       extrude_only(profile_.travel.retract_mm);
       retracted_ = false;

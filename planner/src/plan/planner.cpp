@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "maam/machine/feed.hpp"
+#include "maam/machine/travel_route.hpp"
 #include "maam/plan/candidate_graph.hpp"
 #include "maam/plan/lazy_path_search.hpp"
 #include "plan/worker_pool.hpp"
@@ -134,7 +135,9 @@ class Planner {
       for (std::size_t t = 0; t < layer.toolpaths.size(); ++t) {
         check_deadline(settings_.deadline, "a toolpath");
         ++result_.summary.toolpaths;
+        const std::size_t first_path = result_.trajectory.paths.size();
         plan_toolpath(l, t, layer.toolpaths[t], tool);
+        if (settings_.motion && settings_.check_travels) route_travels(first_path);
         if (settings_.paths_planned) {
           settings_.paths_planned(result_.trajectory.paths);
           result_.trajectory.paths.clear();
@@ -537,7 +540,7 @@ class Planner {
       if (forced || needs_break(prev, c, speed)) {
         result_.summary.breaks.push_back({l, prev.waypoint.id, speed});
         const std::array<double, 2> r_resume =
-            forced ? collision_break_resume(prev, w, q, i, l, tool) : resume_rotary(prev, q, length, tool);
+            checked_resume(prev, w, q, forced ? q.rotary_rad : resume_rotary(prev, q, length, tool), i, l, tool, forced);
         AxisConfig resume;
         resume.rotary_rad = r_resume;
         resume.linear_mm = model_.chain().linear_for(prev.waypoint.position_mm, r_resume, model_.tool_offset(tool));
@@ -550,7 +553,7 @@ class Planner {
   }
 
   TrajectoryPath& start_path(std::size_t l, std::size_t t, int tool, bool after_break, std::size_t points) {
-    TrajectoryPath& path = result_.trajectory.paths.emplace_back(TrajectoryPath{l, t, tool, after_break, {}});
+    TrajectoryPath& path = result_.trajectory.paths.emplace_back(TrajectoryPath{l, t, tool, after_break, {}, {}});
     path.points.reserve(points);
     return path;
   }
@@ -574,14 +577,15 @@ class Planner {
     return speed < model_.profile().tip_speed_min_mm_s * (1.0 + settings_.break_margin);
   }
 
-  //! A break for a collision resumes in the arrival's rotary pose, so the segment is printed
-  //! without turning; when that pose or its sweep collides, the nearest free candidate of the two
-  //! waypoints' columns takes its place (the segment then turns a little), and only when none is
-  //! free the collision is printed and counted. (A speed break's resume, resume_rotary, is not
-  //! checked.)
-  std::array<double, 2> collision_break_resume(const TrajectoryPoint& prev, const Waypoint& w, const AxisConfig& q,
-                                               std::size_t i, std::size_t layer, int tool) {
-    if (!settings_.validity) return q.rotary_rad;
+  //! Where a break resumes: in `preferred` (a collision break: the arrival's rotary pose, so the
+  //! segment is printed without turning; a speed break: resume_rotary's) when that pose and the
+  //! resumed segment are free; else in the nearest free candidate of the two waypoints' columns
+  //! that keeps the tip inside the band; only when none is free the collision is printed and
+  //! counted.
+  std::array<double, 2> checked_resume(const TrajectoryPoint& prev, const Waypoint& w, const AxisConfig& q,
+                                       const std::array<double, 2>& preferred, std::size_t i, std::size_t layer,
+                                       int tool, bool for_collision) {
+    if (!settings_.validity) return preferred;
     const MachineProfile& profile = model_.profile();
     const double length = (w.position_mm - prev.waypoint.position_mm).norm();
     auto free_resume = [&](const std::array<double, 2>& rotary) {
@@ -595,7 +599,7 @@ class Planner {
       return settings_.validity->is_valid({&prev.waypoint, r, tool}) &&
              (!settings_.motion || settings_.motion->check_motion({&prev.waypoint, r, tool}, {&w, q, tool}));
     };
-    if (free_resume(q.rotary_rad)) return q.rotary_rad;
+    if (free_resume(preferred)) return preferred;
     std::vector<std::array<double, 2>> options;
     for (const std::size_t k : {i, i - 1})
       if (k < columns_.size())
@@ -604,13 +608,60 @@ class Planner {
       return rotary_distance(x, q.rotary_rad, model_.continuous()) < rotary_distance(y, q.rotary_rad, model_.continuous());
     });
     const auto found = std::find_if(options.begin(), options.end(), free_resume);
+    CollisionSummary& cs = result_.summary.collision;
     if (found == options.end()) {
-      ++result_.summary.collision.colliding_edges_printed;
-      result_.summary.collision.colliding_edges.push_back({layer, w.id});
-      return q.rotary_rad;
+      ++cs.colliding_edges_printed;
+      cs.colliding_edges.push_back({layer, w.id});
+      return preferred;
     }
-    ++result_.summary.collision.resumes_moved;
+    ++(for_collision ? cs.resumes_moved : cs.speed_resumes_moved);
     return *found;
+  }
+
+  //! Each new path's travel, from the previous path's end, checked against the material printed
+  //! before the path; where the profile's route collides, the first free one of travel_reroutes
+  //! is taken, and where none is free the profile's is printed and reported. (The first arrival
+  //! comes from the start code's pose, which the plan does not know.)
+  void route_travels(std::size_t first) {
+    auto& paths = result_.trajectory.paths;
+    for (std::size_t k = first; k < paths.size(); ++k) {
+      TrajectoryPath& path = paths[k];
+      if (path.points.empty()) continue;
+      if (last_end_) path.arrival = route_travel(*last_end_, last_tool_, path);
+      last_end_ = path.points.back();
+      last_tool_ = path.tool;
+    }
+  }
+
+  TravelRoute route_travel(const TrajectoryPoint& from, int from_tool, const TrajectoryPath& to) {
+    CollisionSummary& cs = result_.summary.collision;
+    ++cs.travels_checked;
+    const TrajectoryPoint& start = to.points.front();
+    const KinematicChain& chain = model_.chain();
+    const MachineProfile& profile = model_.profile();
+    // Every move is checked against what is printed before the path's first waypoint.
+    auto free = [&](const TravelRoute& route, bool in_range) {
+      const std::vector<TravelPose> poses = travel_poses(chain, profile, from.axes, from_tool, start.axes, to.tool, route);
+      if (in_range)
+        for (const TravelPose& p : poses)
+          if (!model_.linear_in_range(p.axes.linear_mm)) return false;
+      CandidatePose previous{&start.waypoint, from.axes, from_tool};
+      for (const TravelPose& p : poses) {
+        const CandidatePose next{&start.waypoint, p.axes, p.tool};
+        if (!settings_.motion->check_motion(previous, next)) return false;
+        previous = next;
+      }
+      return true;
+    };
+    if (free(TravelRoute{}, false)) return {};
+    ++cs.travels_colliding;
+    for (const TravelRoute& route : travel_reroutes(profile, from.axes, start.axes))
+      if (free(route, true)) {
+        ++cs.travels_rerouted;
+        return route;
+      }
+    cs.travels_unavoidable.push_back({to.layer, start.waypoint.id});
+    return {};
   }
 
   //! Where the rotary axes restart after a break at `prev`: as close to the arrival as lets the
@@ -641,6 +692,8 @@ class Planner {
   PlannerSettings settings_;
   PlanResult result_;
   std::array<double, 2> machine_rotary_;
+  std::optional<TrajectoryPoint> last_end_;  //!< the last planned path's end: the next travel's start
+  int last_tool_ = 0;
   std::vector<CandidateColumn> columns_;  //!< scratch, reused across toolpaths
   std::vector<std::vector<Vec3>> directions_;  //!< per waypoint: its orientation, then its variants
   CandidateColumn variant_scratch_;       //!< the IK candidates of the variants being added

@@ -1,6 +1,7 @@
 #include "report/collision_report.hpp"
 
 namespace maam {
+namespace {
 
 nlohmann::ordered_json places_json(const std::vector<WaypointPlace>& places,
                                    const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
@@ -10,10 +11,12 @@ nlohmann::ordered_json places_json(const std::vector<WaypointPlace>& places,
   return list;
 }
 
+}  // namespace
+
 nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSummary& cs,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
-                                      nlohmann::ordered_json needing_variants_list,
-                                      nlohmann::ordered_json colliding_edges_list, const std::string& note) {
+                                      const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
+                                      const char* id_name, const std::string& note) {
   const std::size_t poses = c.pose_checks;
   const std::size_t early = c.decided_free_early + c.decided_colliding_early;
   return {{"enabled", true},
@@ -39,7 +42,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"poses_passed_to_fcl", c.passed_to_fcl},
           {"poses_confirmed_colliding_by_fcl", c.confirmed_colliding_by_fcl},
           {"waypoints_needing_variants", cs.waypoints_colliding},
-          {"needing_variants_list", std::move(needing_variants_list)},
+          {"needing_variants_list", places_json(cs.needing_variants, layer, id_name)},
           {"waypoints_freed_by_variants", cs.waypoints_freed},
           {"variants_drawn", cs.variants_drawn},
           {"unavoidable", cs.unavoidable.size()},
@@ -48,8 +51,14 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"edge_fallbacks", cs.edge_fallbacks},
           {"breaks_for_collision", cs.breaks_for_collision},
           {"resumes_moved", cs.resumes_moved},
+          {"speed_resumes_moved", cs.speed_resumes_moved},
           {"colliding_edges_printed", cs.colliding_edges_printed},
-          {"colliding_edges_printed_list", std::move(colliding_edges_list)},
+          {"colliding_edges_printed_list", places_json(cs.colliding_edges, layer, id_name)},
+          {"travels_checked", cs.travels_checked},
+          {"travels_colliding", cs.travels_colliding},
+          {"travels_rerouted", cs.travels_rerouted},
+          {"travels_unavoidable", cs.travels_unavoidable.size()},
+          {"travels_unavoidable_list", places_json(cs.travels_unavoidable, layer, id_name)},
           {"note", note}};
 }
 

@@ -22,18 +22,13 @@ struct CollisionModelFacts {
   double sweep_inflation_mm = 0.0;
 };
 
-//! Waypoint places as the report lists them: {"layer": layer(place.layer), id_name: place.waypoint_id}
-//! (a waypoint id for a folder, an input line for G-code).
-nlohmann::ordered_json places_json(const std::vector<WaypointPlace>& places,
-                                   const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
-                                   const char* id_name);
-
 //! report["collision"] with collision checking on: the checkers' counters, what the planner did
-//! about collisions, `unavoidable_list` and `needing_variants_list` as the caller names the
-//! places, and `note`.
+//! about collisions, `unavoidable_list` as the caller gives it, the summary's place lists named by
+//! `layer` and `id_name` (each place as {"layer": layer(place.layer), id_name: its id}: a
+//! waypoint id for a folder, an input line for G-code), and `note`.
 nlohmann::ordered_json collision_json(const CollisionStats& stats, const CollisionSummary& summary,
                                       const CollisionModelFacts& facts, nlohmann::ordered_json unavoidable_list,
-                                      nlohmann::ordered_json needing_variants_list,
-                                      nlohmann::ordered_json colliding_edges_list, const std::string& note);
+                                      const std::function<nlohmann::ordered_json(std::size_t layer)>& layer,
+                                      const char* id_name, const std::string& note);
 
 }  // namespace maam

@@ -64,6 +64,11 @@ struct PlannerSettings {
     bool skip_unavoidable = false;
   } variants;
 
+  //! With a motion validator: each travel between paths is checked against the material printed
+  //! before the next path and re-routed where it collides (TrajectoryPath::arrival). False: the
+  //! profile's travels, unchecked (the G-code input writes travels of its own).
+  bool check_travels = true;
+
   //! Called on the planning thread after each toolpath with the waypoints planned so far (printed or
   //! not); empty: nothing is called. For progress displays only: the plan does not depend on it.
   std::function<void(std::size_t waypoints_done)> progress;
@@ -125,6 +130,14 @@ struct CollisionSummary {
   std::size_t breaks_for_collision = 0;
   //! Breaks whose arrival pose collided at the resume, resumed in another free candidate instead.
   std::size_t resumes_moved = 0;
+  //! Speed breaks whose resume pose or resumed segment collided, resumed in a free candidate.
+  std::size_t speed_resumes_moved = 0;
+  std::size_t travels_checked = 0;        //!< travels between paths (the first arrival not counted)
+  //! Of those, travels whose profile route collides: re-routed when another route is free.
+  std::size_t travels_colliding = 0;
+  std::size_t travels_rerouted = 0;
+  //! Travels no route makes free, printed by the profile's route: by the waypoint each arrives at.
+  std::vector<WaypointPlace> travels_unavoidable;
   //! Breaks whose resume pose or resumed segment still collides (printed and reported): no
   //! candidate of either waypoint's column prints that segment free.
   std::size_t colliding_edges_printed = 0;
