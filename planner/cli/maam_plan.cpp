@@ -121,6 +121,10 @@ int main(int argc, char** argv) {
   app.add_flag("--skip-unavoidable-collisions", options.skip_unavoidable_collisions,
                "leave out (and report) waypoints no orientation variant frees, instead of printing the least-penetrating one");
   app.add_flag("--no-compare", no_compare, "skip planning the comparison strategy for the report");
+  bool compare_collisions = false;
+  app.add_flag("--compare-collisions", compare_collisions,
+               "check the comparison strategy's poses and sweeps too and count those that collide (waypoint "
+               "folders; about as much time again as the plan's own checking)");
   app.add_option("--up-axis", up_axis, "the model's up axis; y converts with y' = -z, z' = y")
       ->check(CLI::IsMember({"z", "y"}))
       ->capture_default_str();
@@ -142,6 +146,7 @@ int main(int argc, char** argv) {
 
   options.collision = !no_collision;
   options.compare_baseline = !no_compare;
+  options.compare_collisions = compare_collisions;
   options.up_axis = up_axis == "y" ? maam::UpAxis::y : maam::UpAxis::z;
   if (*angle_opt) options.singular_angle_deg = singular_angle;
   if (*speed_opt) options.target_speed_mm_s = target_speed;

@@ -20,6 +20,7 @@
 #include "maam/gcode/output_check.hpp"
 #include "maam/io/layer_thickness.hpp"
 #include "maam/io/memory_streams.hpp"
+#include "maam/plan/collision_count.hpp"
 #include "maam/report/pose_check.hpp"
 #include "maam/toolpath_gcode_converter.hpp"
 #include "maam/version.hpp"
@@ -90,6 +91,7 @@ struct StrategyOutput {
   std::optional<OutputCheck> output_check;  //!< and its last check
   double plan_s = 0, write_s = 0, verify_s = 0;
   std::optional<double> plan_mib;         //!< resident when planned (and written, and re-read)
+  std::optional<CollisionCount> collisions;  //!< its poses and sweeps checked (the comparison, when asked)
 };
 
 //! What becomes of a strategy's G-code as it is planned. Each toolpath's paths are written when
@@ -100,6 +102,7 @@ struct StrategyRun {
   bool keep_text = false;                 //!< without `out`: kept in StrategyOutput::gcode
   bool checks = false;                    //!< the pose check and the output check (the written strategy)
   bool keep_segments = false;             //!< the page's figures: segments and the trajectory kept
+  TrajectoryCollisionCounter* collisions = nullptr;  //!< set: every path's poses and sweeps counted
 };
 
 using Progress = std::function<void(const char* stage, double share)>;
@@ -147,6 +150,7 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
     for (TrajectoryPath& path : paths) {
       if (path.points.size() > 1) out.extruding_segments_planned += path.points.size() - 1;
       if (poses) poses->add_path(path);
+      if (run.collisions) run.collisions->path(path);
       writer.path(path);
       if (run.keep_segments) kept_paths.push_back(std::move(path));
     }
@@ -169,6 +173,7 @@ StrategyOutput plan_write_verify(const PrintJob& job, const MachineProfile& prof
   out.write_s = handed_s + finish_s - verify_s;
   out.plan_s = planned_s - handed_s;
   out.plan_mib = resident_mib();
+  if (run.collisions) out.collisions = run.collisions->count();
   return out;
 }
 
@@ -269,12 +274,23 @@ struct StrategyOutputs {
 
 StrategyOutputs plan_strategies(const PipelineOptions& options, const PrintJob& job, const MachineProfile& profile,
                                 const PlannerSettings& main_settings, const PlannerSettings& other_settings,
-                                const std::vector<std::string>& header, unsigned threads) {
-  const auto policy = threads > 1 ? std::launch::async : std::launch::deferred;
+                                const std::vector<std::string>& header, unsigned threads,
+                                const std::optional<CollisionStage>& collision) {
   // The comparison runs beside the main plan; both only read the job. Its text is measured as it
-  // is written and not kept.
+  // is written and not kept. Its collisions are counted on the plan's scenes, which hold one layer's
+  // view at a time: then it runs after the plan.
+  const bool count = options.compare_baseline && options.compare_collisions && collision;
+  const auto policy = threads > 1 && !count ? std::launch::async : std::launch::deferred;
+  std::vector<FastCollisionChecker> counters;
+  std::optional<TrajectoryCollisionCounter> counter;
+  if (count) {
+    std::vector<std::pair<const ValidityChecker*, const MotionValidator*>> pairs;
+    for (unsigned k = 0; k < threads; ++k) counters.push_back(collision->checker->sibling());
+    for (const FastCollisionChecker& c : counters) pairs.push_back({&c, &c});
+    counter.emplace(std::move(pairs));
+  }
   std::future<StrategyOutput> other;
-  const StrategyRun other_run{.keep_segments = options.report_html};
+  const StrategyRun other_run{.keep_segments = options.report_html, .collisions = counter ? &*counter : nullptr};
   if (options.compare_baseline)
     other = std::async(policy, [&] { return plan_write_verify(job, profile, other_settings, header, other_run); });
   StrategyOutputs out;
@@ -389,6 +405,25 @@ json settings_json(const PipelineOptions& options, const PlannerSettings& settin
           {"baseline_break_angle_deg", std::round(rad_to_deg(settings.baseline_break_angle_rad) * 1e9) / 1e9}};
 }
 
+//! Colliding poses and sweeps of both strategies, against the same checkers: the comparison's
+//! counted over its whole print, the plan's as it printed them (unavoidable and colliding edges).
+json before_after_collisions(const std::optional<CollisionStage>& collision,
+                             const StrategyOutput& base, const PlanSummary& planned) {
+  if (!collision) return {{"counted", false}, {"note", "collision checking was off"}};
+  if (!base.collisions)
+    return {{"counted", false}, {"note", "the comparison strategy's collisions are counted with --compare-collisions"}};
+  const CollisionCount& c = *base.collisions;
+  const std::size_t printed_colliding = std::size_t(std::count_if(
+      planned.collision.unavoidable.begin(), planned.collision.unavoidable.end(),
+      [](const CollisionRecord& u) { return !u.skipped; }));
+  return {{"counted", true},
+          {"baseline", {{"poses", c.poses}, {"colliding_poses", c.colliding_poses},
+                        {"edges", c.edges}, {"colliding_edges", c.colliding_edges}}},
+          {"planned", {{"colliding_poses", printed_colliding},
+                       {"colliding_edges", planned.collision.colliding_edges_printed},
+                       {"travels_unavoidable", planned.collision.travels_unavoidable.size()}}}};
+}
+
 //! The report of a waypoint-folder run, section by section in the order readers find them.
 json build_report(const PipelineOptions& options, const LoadedMachine& machine, const PlannerSettings& settings,
                   const PrintJob& job, const std::vector<std::string>& warnings, const ThicknessStats& thickness,
@@ -424,7 +459,8 @@ json build_report(const PipelineOptions& options, const LoadedMachine& machine, 
     const StrategyOutput& planned = options.baseline_output ? *outputs.other : main_out;
     report["before_after"] = {{"baseline", execution_json(base.executed, profile, base.linuxcnc_time_s)},
                               {"planned", execution_json(planned.executed, profile, planned.linuxcnc_time_s)},
-                              {"baseline_breaks", base.plan.summary.breaks.size()}};
+                              {"baseline_breaks", base.plan.summary.breaks.size()},
+                              {"collisions", before_after_collisions(collision, base, summary)}};
   }
   report["timings_s"] = {{"profile", times.profile_s},
                          {"read", times.read_s},
@@ -537,7 +573,8 @@ PipelineResult run_pipeline(const PipelineOptions& options) {
   times.collision_setup_s = seconds_since(t);
   times.collision_setup_mib = resident_mib();
 
-  StrategyOutputs outputs = plan_strategies(options, job, profile, main_settings, other_settings, header, threads);
+  StrategyOutputs outputs =
+      plan_strategies(options, job, profile, main_settings, other_settings, header, threads, collision);
 
   PipelineResult result;
   result.waypoints_read = job.waypoints_read;

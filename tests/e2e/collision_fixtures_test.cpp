@@ -138,6 +138,29 @@ TEST(CollisionProneLargePrint, CollidingEdgesPrintedAreListedAfterTheirBreaks) {
   }
   std::filesystem::remove_all(dir);
 }
+TEST(ComparisonCollisions, TheComparisonStrategysCollisionsAreCountedOnTheSameCheckers) {
+  const std::filesystem::path dir = test::scratch_dir("comparison_collisions");
+  write_reference_model(make_wall_and_leaning_path(), dir);
+  PipelineOptions o;
+  o.input = dir / "waypoint";
+  o.machine = MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json";
+  const PipelineResult plain = run_pipeline(o);
+  EXPECT_FALSE(nlohmann::json::parse(plain.report_json)["before_after"]["collisions"]["counted"].get<bool>());
+  o.compare_collisions = true;
+  const PipelineResult counted = run_pipeline(o);
+  EXPECT_EQ(counted.gcode, plain.gcode) << "counting changes nothing of the plan";
+  const auto c = nlohmann::json::parse(counted.report_json)["before_after"]["collisions"];
+  ASSERT_TRUE(c["counted"].get<bool>());
+  // The comparison keeps the waypoints' own orientations, which lean into the wall.
+  EXPECT_EQ(c["baseline"]["poses"], counted.waypoints_read);
+  EXPECT_GT(c["baseline"]["colliding_poses"].get<std::size_t>(), 0u);
+  EXPECT_GT(c["baseline"]["colliding_edges"].get<std::size_t>(), 0u);
+  EXPECT_EQ(c["planned"]["colliding_poses"], 0);
+  EXPECT_EQ(c["planned"]["colliding_edges"], 0);
+  o.threads = 1;
+  EXPECT_EQ(nlohmann::json::parse(run_pipeline(o).report_json)["before_after"]["collisions"], c);
+}
+
 //! The highest machine Z the G-code's moves reach.
 double highest_z(const std::string& gcode) {
   double top = -1e9;

@@ -73,6 +73,12 @@ TEST_P(ReferenceModel, WithCollisionOnStaysInTheBandAndCollisionFree) {
   EXPECT_EQ(check.unmatched, 0u);
   EXPECT_EQ(check.colliding_poses, 0u) << "first at G-code line " << check.first_colliding_line;
   EXPECT_EQ(check.colliding_edges, 0u) << "first at G-code line " << check.first_colliding_line;
+  std::printf("%s: %zu of %zu travels checked by the planner re-routed, %zu unavoidable; the recheck found %zu of "
+              "%zu travel moves colliding\n",
+              m.name, c["travels_rerouted"].get<std::size_t>(), c["travels_checked"].get<std::size_t>(),
+              c["travels_unavoidable"].get<std::size_t>(), check.colliding_travel_moves, check.travel_moves);
+  EXPECT_GT(check.travel_moves, 0u);
+  EXPECT_EQ(check.colliding_travel_moves, 0u) << "first at G-code line " << check.first_colliding_travel_line;
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, ReferenceModel,

@@ -31,6 +31,9 @@ struct PipelineOptions {
   bool check_travels = true;
   bool baseline_output = false;           //!< write the comparison strategy instead of the plan
   bool compare_baseline = true;           //!< also plan the comparison strategy for the report
+  //! With collision checking and the comparison: its poses and sweeps checked and counted too
+  //! (costs about as much again as the plan's own checking, and runs after the plan).
+  bool compare_collisions = false;
   std::optional<double> singular_angle_deg;  //!< overrides the profile
   std::optional<double> target_speed_mm_s;   //!< overrides the profile
   unsigned threads = 0;                   //!< 0: all cores; output does not depend on it
