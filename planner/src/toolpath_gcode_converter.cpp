@@ -12,6 +12,7 @@
 #include "maam/error.hpp"
 #include "maam/gcode/output_check.hpp"
 #include "maam/machine/feed.hpp"
+#include "maam/machine/travel_route.hpp"
 #include "maam/version.hpp"
 #include "parallel_checkers.hpp"
 
@@ -73,11 +74,7 @@ std::optional<AxisConfig> ToolpathGcodeConverter::nearest_ik(const Vec3& tip, co
         AxisConfig q;
         q.rotary_rad = {r0, r1};
         q.linear_mm = chain_.linear_for(tip, q.rotary_rad, offset());
-        bool in_range = true;
-        for (int i = 0; i < 3; ++i)
-          in_range = in_range && q.linear_mm[i] >= profile_.linear[std::size_t(i)].min_mm - 1e-9 &&
-                     q.linear_mm[i] <= profile_.linear[std::size_t(i)].max_mm + 1e-9;
-        if (!in_range) continue;
+        if (!profile_.linear_in_range(q.linear_mm)) continue;
         const double turn = std::abs(r0 - now[0]) + std::abs(r1 - now[1]);
         if (!best || turn < best_turn - 1e-12) {
           best = q;
@@ -138,7 +135,8 @@ void ToolpathGcodeConverter::straight_travel(std::string& out, const AxisConfig&
 }
 
 //! Like the writer's travels: a large reorientation lifts along the nozzle and goes over the
-//! part at the safe height; a small one moves straight.
+//! part at the safe height; a small one moves straight. With collision checking, a known pose's
+//! travel is checked against everything printed so far and re-routed as the planner re-routes.
 void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) {
   ++report_.travels;
   const WrittenPose to = pose_of(target);
@@ -146,37 +144,82 @@ void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) 
   const bool known = words_.pose_known();
   if (known && to.same_words(cur)) return;
   const double safe_z = profile_.travel.safe_z_mm;
-  if (!known || rotary_turn(cur.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
-    if (known) {
-      AxisConfig lifted = cur.axes;
-      lifted.linear_mm = chain_.linear_for(cur.tip_mm + profile_.travel.lift_mm * cur.axis, cur.axes.rotary_rad, offset());
-      straight_travel(out, lifted);
-    }
-    AxisConfig above = to.axes;
-    above.linear_mm = chain_.linear_for(to.tip_mm + profile_.travel.lift_mm * to.axis, to.axes.rotary_rad, offset());
-    if (safe_z > 0.0) {
-      if (!known) {  // only Z is trusted: lift it alone before anything turns
-        AxisConfig up = above;
-        up.linear_mm.z() = std::max(above.linear_mm.z(), safe_z);
-        words_.lift_only(out, 2, safe_z, pose_of(up));
-        out += '\n';
-        AxisConfig over = above;
-        over.linear_mm.z() = up.linear_mm.z();
-        straight_travel(out, over);  // X/Y/rotaries still unknown: every word
-      } else {
-        AxisConfig up = words_.current().axes;
-        up.linear_mm.z() = std::max(up.linear_mm.z(), safe_z);
-        straight_travel(out, up);
-        AxisConfig over = above;
-        over.linear_mm.z() = std::max(up.linear_mm.z(), above.linear_mm.z());
-        straight_travel(out, over);
-      }
-    } else if (!known) {
-      straight_travel(out, above);
-    }
+  if (known) {
+    for (const AxisConfig& q : checked_travel(cur, to, target)) straight_travel(out, q);
+    return;
+  }
+  AxisConfig above = to.axes;
+  above.linear_mm = chain_.linear_for(to.tip_mm + profile_.travel.lift_mm * to.axis, to.axes.rotary_rad, offset());
+  if (safe_z > 0.0) {  // only Z is trusted: lift it alone before anything turns
+    AxisConfig up = above;
+    up.linear_mm.z() = std::max(above.linear_mm.z(), safe_z);
+    words_.lift_only(out, 2, safe_z, pose_of(up));
+    out += '\n';
+    AxisConfig over = above;
+    over.linear_mm.z() = up.linear_mm.z();
+    straight_travel(out, over);  // X/Y/rotaries still unknown: every word
+  } else {
     straight_travel(out, above);
   }
+  straight_travel(out, above);
   straight_travel(out, target);
+}
+
+std::vector<AxisConfig> ToolpathGcodeConverter::host_travel(const WrittenPose& cur, const WrittenPose& to,
+                                                           const AxisConfig& target) const {
+  std::vector<AxisConfig> poses;
+  if (rotary_turn(cur.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
+    AxisConfig lifted = cur.axes;
+    lifted.linear_mm = chain_.linear_for(cur.tip_mm + profile_.travel.lift_mm * cur.axis, cur.axes.rotary_rad, offset());
+    poses.push_back(lifted);
+    AxisConfig above = to.axes;
+    above.linear_mm = chain_.linear_for(to.tip_mm + profile_.travel.lift_mm * to.axis, to.axes.rotary_rad, offset());
+    if (profile_.travel.safe_z_mm > 0.0) {
+      AxisConfig up = pose_of(lifted).axes;  // from where the lift is written to end
+      up.linear_mm.z() = std::max(up.linear_mm.z(), profile_.travel.safe_z_mm);
+      poses.push_back(up);
+      AxisConfig over = above;
+      over.linear_mm.z() = std::max(up.linear_mm.z(), above.linear_mm.z());
+      poses.push_back(over);
+    }
+    poses.push_back(above);
+  }
+  poses.push_back(target);
+  return poses;
+}
+
+std::vector<AxisConfig> ToolpathGcodeConverter::checked_travel(const WrittenPose& cur, const WrittenPose& to,
+                                                              const AxisConfig& target) {
+  std::vector<AxisConfig> host = host_travel(cur, to, target);
+  if (!collision_checker_) return host;
+  CollisionSummary& summary = report_.collision_summary;
+  ++summary.travels_checked;
+  // What is printed so far: the model holds the current unit whole, the limit cuts it.
+  Waypoint printed;
+  printed.id = printed_id_;
+  const auto free = [&](const std::vector<AxisConfig>& poses, bool in_range) {
+    CandidatePose previous{&printed, cur.axes, tool_};
+    for (const AxisConfig& q : poses) {
+      if (in_range && !profile_.linear_in_range(q.linear_mm)) return false;
+      const CandidatePose next{&printed, q, tool_};
+      if (!collision_checker_->check_motion(previous, next)) return false;
+      previous = next;
+    }
+    return true;
+  };
+  if (free(host, false)) return host;
+  ++summary.travels_colliding;
+  for (const TravelRoute& route : travel_reroutes(profile_, cur.axes, target)) {
+    std::vector<AxisConfig> poses;
+    for (const TravelPose& p : travel_poses(chain_, profile_, cur.axes, tool_, target, tool_, route))
+      poses.push_back(p.axes);
+    if (free(poses, true)) {
+      ++summary.travels_rerouted;
+      return poses;
+    }
+  }
+  summary.travels_unavoidable.push_back({std::size_t(std::max(0L, layer_)), printed_line_});
+  return host;
 }
 
 void ToolpathGcodeConverter::extrude_only(std::string& out, std::string_view e_text, double amount_mm, double speed_mm_s) {
@@ -436,6 +479,7 @@ void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& w
     const std::size_t b = waypoints.target[i];
     previous_id = b;
     extruding_line(out, l, a, b, unit_plan);
+    if (b != kNone) printed_id_ = waypoints.base + b, printed_line_ = l.line;
   }
 }
 

@@ -21,21 +21,25 @@ MachineProfile reference_profile() {
   return load_machine_profile(MAAM_SOURCE_DIR "/machine_profiles/reference_platform_bc.json");
 }
 
+constexpr double kFixtureThickness_mm = 0.4;
+
 std::string fixture_dialect(const SampleModel& model, const MachineProfile& profile) {
   PrintJob job = model.job;
   for (Layer& l : job.layers)
     for (Toolpath& p : l.toolpaths)
       for (Waypoint& w : p.waypoints) {
-        w.thickness_mm = 0.4;
+        w.thickness_mm = kFixtureThickness_mm;
         w.width_mm = profile.default_width_mm;
       }
   return write_toolpath_gcode(job, profile.filament_diameter_mm, 1200.0);
 }
 
-//! The beads as the converter takes them from the dialect (which carries no thickness).
+//! The beads as the converter takes them from the dialect: the profile's width, and the thickness
+//! the host's E gives over it (the fixtures' own).
 PrintJob converter_job(const std::string& text, const MachineProfile& profile) {
   ToolpathGcodeJobOptions o;
   o.width_mm = profile.default_width_mm;
+  o.thickness_mm = kFixtureThickness_mm;
   o.support_tool = profile.support_tool;
   return read_toolpath_gcode(text, o);
 }
@@ -132,7 +136,33 @@ TEST(DialectCollision, ThroughThePluginAsTheEngineCallsIt) {
   EXPECT_GT(without.colliding_poses, 0u);
   EXPECT_EQ(with.colliding_poses, 0u);
   EXPECT_EQ(with.unmatched, 0u);
+  EXPECT_GT(with.travel_moves, 0u);
+  EXPECT_EQ(with.colliding_travel_moves, 0u) << "first at G-code line " << with.first_colliding_travel_line;
   std::filesystem::remove_all(dir);
+}
+
+TEST(DialectCollision, TheHostsTravelAcrossAWallIsReRouted) {
+  const MachineProfile profile = reference_profile();
+  const PlannerSettings settings = PlannerSettings::from_profile(profile);
+  for (const bool tall : {false, true}) {
+    const std::string text = fixture_dialect(tall ? make_wall_between_paths(25, 12.0) : make_wall_between_paths(10, 6.0), profile);
+    const ToolpathGcodeRun on = convert_toolpath_gcode_file(text, profile, settings, "wall.gcode",
+                                                            load_collision_meshes(profile));
+    const ToolpathGcodeRun off = convert_toolpath_gcode_file(text, profile, settings, "wall.gcode");
+    const auto c = nlohmann::json::parse(on.report_json)["collision"];
+    EXPECT_GE(c["travels_checked"].get<std::size_t>(), 1u);
+    EXPECT_EQ(c["travels_colliding"], 1) << (tall ? "tall" : "low");
+    EXPECT_EQ(c["travels_rerouted"], 1);
+    EXPECT_EQ(c["travels_unavoidable"], 0);
+    const PrintJob job = converter_job(text, profile);
+    const test::CollisionRecheck with = test::recheck_collisions(job, profile, on.gcode);
+    const test::CollisionRecheck without = test::recheck_collisions(job, profile, off.gcode);
+    EXPECT_EQ(with.unmatched + without.unmatched, 0u);
+    EXPECT_GT(with.travel_moves, 0u);
+    EXPECT_EQ(with.colliding_travel_moves, 0u) << "first at G-code line " << with.first_colliding_travel_line << (tall ? " (tall wall)" : " (low wall)");
+    EXPECT_GT(without.colliding_travel_moves, 0u) << "the host's straight travel crosses the wall";
+    EXPECT_EQ(with.colliding_poses + with.colliding_edges, 0u);
+  }
 }
 
 }  // namespace

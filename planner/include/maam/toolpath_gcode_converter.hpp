@@ -165,6 +165,10 @@ class ToolpathGcodeConverter {
   std::optional<AxisConfig> nearest_ik(const Vec3& tip, const Vec3& n) const;
   void write_move(std::string& out, const char* g, const WrittenPose& to, std::string_view e_text, double time_s);
   void travel(std::string& out, const AxisConfig& target);
+  //! The poses of a travel from a known pose as the host's line asks for it (the last: `target`).
+  std::vector<AxisConfig> host_travel(const WrittenPose& cur, const WrittenPose& to, const AxisConfig& target) const;
+  //! Those, or with collision checking the first free re-route when they collide (reported).
+  std::vector<AxisConfig> checked_travel(const WrittenPose& cur, const WrittenPose& to, const AxisConfig& target);
   void straight_travel(std::string& out, const AxisConfig& target);
   void extrude_only(std::string& out, std::string_view e_text, double amount_mm, double speed_mm_s);
   std::string e_word(double e_mm) const;  //!< an E value the converter computes (breaks, G92)
@@ -188,6 +192,8 @@ class ToolpathGcodeConverter {
   std::optional<FastCollisionChecker> collision_checker_;
   CollisionStats sibling_stats_;
   std::size_t next_id_ = 0;               //!< waypoint ids run on over units, in line order
+  std::size_t printed_id_ = 0;            //!< the last waypoint printed: a travel's material ends there
+  std::size_t printed_line_ = 0;          //!< its input line
   std::vector<UnitLine> unit_;
   bool preamble_done_ = false;
   bool vertical_note_done_ = false;

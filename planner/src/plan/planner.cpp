@@ -81,13 +81,7 @@ class MachineModel {
     }
   }
 
-  bool linear_in_range(const Vec3& xyz) const {
-    for (int i = 0; i < 3; ++i) {
-      const LinearAxis& axis = profile_.linear[std::size_t(i)];
-      if (xyz[i] < axis.min_mm - 1e-9 || xyz[i] > axis.max_mm + 1e-9) return false;
-    }
-    return true;
-  }
+  bool linear_in_range(const Vec3& xyz) const { return profile_.linear_in_range(xyz); }
 
   const Vec3& tool_offset(int tool) const { return profile_.tools[std::size_t(tool)].offset_mm; }
 

@@ -104,6 +104,12 @@ struct MachineProfile {
   std::vector<std::string> end_gcode;
 
   KinematicChain chain() const { return KinematicChain(rotary, part_origin_mm); }
+  //! Machine X, Y, Z inside the linear axes' ranges (1 nm of slack for rounding).
+  bool linear_in_range(const Vec3& xyz) const {
+    for (int i = 0; i < 3; ++i)
+      if (xyz[i] < linear[std::size_t(i)].min_mm - 1e-9 || xyz[i] > linear[std::size_t(i)].max_mm + 1e-9) return false;
+    return true;
+  }
   //! The extrusion is an axis of the controller: absolute positions, no M82/M83 or G92 E.
   bool extruder_is_axis() const { return controller == Controller::linuxcnc; }
   //! The longest line the controller reads; 0 when it has no limit.
