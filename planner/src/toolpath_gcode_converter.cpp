@@ -197,25 +197,29 @@ std::vector<AxisConfig> ToolpathGcodeConverter::checked_travel(const WrittenPose
   // What is printed so far: the model holds the current unit whole, the limit cuts it.
   Waypoint printed;
   printed.id = printed_id_;
-  const auto free = [&](const std::vector<AxisConfig>& poses, bool in_range) {
+  const auto free = [&](const std::vector<TravelPose>& poses, bool in_range) {
     CandidatePose previous{&printed, cur.axes, tool_};
-    for (const AxisConfig& q : poses) {
-      if (in_range && !profile_.linear_in_range(q.linear_mm)) return false;
-      const CandidatePose next{&printed, q, tool_};
+    for (const TravelPose& p : poses) {
+      if (in_range && !profile_.linear_in_range(p.axes.linear_mm)) return false;
+      const CandidatePose next{&printed, p.axes, p.tool};
       if (!collision_checker_->check_motion(previous, next)) return false;
       previous = next;
     }
     return true;
   };
-  if (free(host, false)) return host;
+  std::vector<TravelPose> host_poses;
+  for (const AxisConfig& q : host) host_poses.push_back({q, tool_, std::nullopt});
+  if (free(host_poses, false)) return host;
   ++summary.travels_colliding;
+  // After the host's tool change the route rises with the nozzle that printed last, as the
+  // planner's travels do, and the nozzle now selected comes into play at the height.
   for (const TravelRoute& route : travel_reroutes(profile_, cur.axes, target)) {
-    std::vector<AxisConfig> poses;
-    for (const TravelPose& p : travel_poses(chain_, profile_, cur.axes, tool_, target, tool_, route))
-      poses.push_back(p.axes);
+    const std::vector<TravelPose> poses = travel_poses(chain_, profile_, cur.axes, printed_tool_, target, tool_, route);
     if (free(poses, true)) {
       ++summary.travels_rerouted;
-      return poses;
+      std::vector<AxisConfig> axes;
+      for (const TravelPose& p : poses) axes.push_back(p.axes);
+      return axes;
     }
   }
   summary.travels_unavoidable.push_back({std::size_t(std::max(0L, layer_)), printed_line_});
@@ -479,7 +483,7 @@ void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& w
     const std::size_t b = waypoints.target[i];
     previous_id = b;
     extruding_line(out, l, a, b, unit_plan);
-    if (b != kNone) printed_id_ = waypoints.base + b, printed_line_ = l.line;
+    if (b != kNone) printed_id_ = waypoints.base + b, printed_line_ = l.line, printed_tool_ = tool_;
   }
 }
 

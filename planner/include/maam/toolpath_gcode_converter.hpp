@@ -194,6 +194,7 @@ class ToolpathGcodeConverter {
   std::size_t next_id_ = 0;               //!< waypoint ids run on over units, in line order
   std::size_t printed_id_ = 0;            //!< the last waypoint printed: a travel's material ends there
   std::size_t printed_line_ = 0;          //!< its input line
+  int printed_tool_ = 0;                  //!< the tool it was printed with
   std::vector<UnitLine> unit_;
   bool preamble_done_ = false;
   bool vertical_note_done_ = false;
