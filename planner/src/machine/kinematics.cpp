@@ -58,7 +58,12 @@ int rotate_two_axes(const Vec3& w1, const Vec3& w2, const Vec3& u, const Vec3& v
 
 KinematicChain::KinematicChain(std::array<RotaryAxis, 2> rotary, Vec3 part_origin_mm)
     : rotary_(std::move(rotary)), part_origin_mm_(std::move(part_origin_mm)) {
-  for (auto& axis : rotary_) axis.direction.normalize();
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Vec3& k = rotary_[i].direction.normalized();
+    rotary_[i].direction = k;
+    cross_[i] << 0.0, -k.z(), k.y(), k.z(), 0.0, -k.x(), -k.y(), k.x(), 0.0;
+    cross_squared_[i] = cross_[i] * cross_[i];
+  }
   if (rotary_[0].side == AxisSide::head && rotary_[1].side == AxisSide::table)
     throw std::invalid_argument("rotary axes must list table axes before head axes");
   if (std::abs(rotary_[0].direction.dot(rotary_[1].direction)) > 1.0 - 1e-9)
@@ -72,10 +77,20 @@ KinematicChain::KinematicChain(std::array<RotaryAxis, 2> rotary, Vec3 part_origi
   singular_direction_ = rotary_[singular_axis_].direction;
 }
 
+Eigen::Isometry3d KinematicChain::turn(std::size_t i, double angle_rad) const {
+  const double s = std::sin(angle_rad);
+  const double c = std::cos(angle_rad);
+  Eigen::Isometry3d t;
+  t.linear() = Eigen::Matrix3d::Identity() + s * cross_[i] + (1.0 - c) * cross_squared_[i];
+  t.translation() = rotary_[i].pivot_mm - t.linear() * rotary_[i].pivot_mm;
+  t.makeAffine();
+  return t;
+}
+
 Eigen::Isometry3d KinematicChain::part_to_machine(const std::array<double, 2>& rotary_rad) const {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 2; ++i)
-    if (rotary_[i].side == AxisSide::table) t = t * rotation_about(rotary_[i], rotary_rad[i]);
+  for (std::size_t i = 0; i < 2; ++i)
+    if (rotary_[i].side == AxisSide::table) t = t * turn(i, rotary_rad[i]);
   t.translate(part_origin_mm_);
   return t;
 }
@@ -83,8 +98,8 @@ Eigen::Isometry3d KinematicChain::part_to_machine(const std::array<double, 2>& r
 Eigen::Isometry3d KinematicChain::head_to_machine(const AxisConfig& q) const {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translate(q.linear_mm);
-  for (int i = 0; i < 2; ++i)
-    if (rotary_[i].side == AxisSide::head) t = t * rotation_about(rotary_[i], q.rotary_rad[i]);
+  for (std::size_t i = 0; i < 2; ++i)
+    if (rotary_[i].side == AxisSide::head) t = t * turn(i, q.rotary_rad[i]);
   return t;
 }
 

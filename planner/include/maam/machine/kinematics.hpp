@@ -92,7 +92,13 @@ class KinematicChain {
   double singular_angle(const Vec3& n) const;
 
  private:
+  //! The turn of rotary axis `i` by `angle_rad` about its pivot, from the axis's precomputed K.
+  Eigen::Isometry3d turn(std::size_t i, double angle_rad) const;
+
   std::array<RotaryAxis, 2> rotary_;
+  //! Per axis the cross-product matrix K of its direction and K squared: Rodrigues' rotation
+  //! I + sin(t) K + (1 - cos(t)) K^2 needs only them, and the chain turns axes millions of times.
+  std::array<Eigen::Matrix3d, 2> cross_{}, cross_squared_{};
   Vec3 part_origin_mm_;
   int singular_axis_ = 1;
   Vec3 singular_direction_ = Vec3::UnitZ();
