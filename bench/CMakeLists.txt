@@ -14,3 +14,6 @@ target_compile_definitions(maam-bench-kernels PRIVATE MAAM_SOURCE_DIR="${PROJECT
 add_executable(maam-bench-collision collision_bench.cpp ${PROJECT_SOURCE_DIR}/planner/cli/process_heap.cpp)
 target_include_directories(maam-bench-collision PRIVATE ${PROJECT_SOURCE_DIR}/planner/cli)
 target_link_libraries(maam-bench-collision PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+
+add_executable(maam-bench-idle-nozzle idle_nozzle_bench.cpp)
+target_link_libraries(maam-bench-idle-nozzle PRIVATE maam::planner maam_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
