@@ -29,11 +29,8 @@ TravelPose lifted_pose(const KinematicChain& chain, const MachineProfile& profil
 std::vector<TravelPose> arrival_poses(const KinematicChain& chain, const MachineProfile& profile,
                                       const AxisConfig& lifted, int lifted_tool, const AxisConfig& to, int tool,
                                       const TravelRoute& route) {
-  const Vec3 offset = tool_offset(profile, tool);
-  const ToolPose pose = chain.forward(to, offset);
-  const Vec3 above_tip = pose.tip_mm + lift_of(profile, route) * pose.axis;
-  AxisConfig above = to;
-  above.linear_mm = chain.linear_for(above_tip, above.rotary_rad, offset);
+  // Over the start along its nozzle: the lift seen from the other end.
+  const TravelPose above = lifted_pose(chain, profile, to, tool, route);
 
   std::optional<double> height = route.height_mm;
   const double turn_rad = std::max(std::abs(to.rotary_rad[0] - lifted.rotary_rad[0]),
@@ -52,11 +49,11 @@ std::vector<TravelPose> arrival_poses(const KinematicChain& chain, const Machine
       turned.rotary_rad = to.rotary_rad;
       out.push_back({turned, tool, std::nullopt});
     }
-    AxisConfig over = above;
+    AxisConfig over = above.axes;
     over.linear_mm.z() = up.linear_mm.z();
     out.push_back({over, tool, std::nullopt});
   }
-  out.push_back({above, tool, above_tip});
+  out.push_back(above);
   out.push_back({to, tool, std::nullopt});
   return out;
 }
