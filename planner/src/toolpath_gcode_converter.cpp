@@ -13,6 +13,7 @@
 #include "maam/gcode/output_check.hpp"
 #include "maam/machine/feed.hpp"
 #include "maam/machine/travel_route.hpp"
+#include "maam/plan/travel_check.hpp"
 #include "maam/version.hpp"
 #include "parallel_checkers.hpp"
 
@@ -197,30 +198,18 @@ std::vector<AxisConfig> ToolpathGcodeConverter::checked_travel(const WrittenPose
   // What is printed so far: the model holds the current unit whole, the limit cuts it.
   Waypoint printed;
   printed.id = printed_id_;
-  const auto free = [&](const std::vector<TravelPose>& poses, bool in_range) {
-    CandidatePose previous{&printed, cur.axes, tool_};
-    for (const TravelPose& p : poses) {
-      if (in_range && !profile_.linear_in_range(p.axes.linear_mm)) return false;
-      const CandidatePose next{&printed, p.axes, p.tool};
-      if (!collision_checker_->check_motion(previous, next)) return false;
-      previous = next;
-    }
-    return true;
-  };
   std::vector<TravelPose> host_poses;
   for (const AxisConfig& q : host) host_poses.push_back({q, tool_, std::nullopt});
-  if (free(host_poses, false)) return host;
+  if (travel_free(*collision_checker_, printed, cur.axes, tool_, host_poses)) return host;
   ++summary.travels_colliding;
   // After the host's tool change the route rises with the nozzle that printed last, as the
   // planner's travels do, and the nozzle now selected comes into play at the height.
-  for (const TravelRoute& route : travel_reroutes(profile_, cur.axes, target)) {
-    const std::vector<TravelPose> poses = travel_poses(chain_, profile_, cur.axes, printed_tool_, target, tool_, route);
-    if (free(poses, true)) {
-      ++summary.travels_rerouted;
-      std::vector<AxisConfig> axes;
-      for (const TravelPose& p : poses) axes.push_back(p.axes);
-      return axes;
-    }
+  if (const auto route = free_reroute(*collision_checker_, printed, chain_, profile_, cur.axes, printed_tool_, target, tool_)) {
+    ++summary.travels_rerouted;
+    std::vector<AxisConfig> axes;
+    for (const TravelPose& p : travel_poses(chain_, profile_, cur.axes, printed_tool_, target, tool_, *route))
+      axes.push_back(p.axes);
+    return axes;
   }
   summary.travels_unavoidable.push_back({std::size_t(std::max(0L, layer_)), printed_line_});
   return host;

@@ -7,9 +7,9 @@
 #include <optional>
 
 #include "maam/machine/feed.hpp"
-#include "maam/machine/travel_route.hpp"
 #include "maam/plan/candidate_graph.hpp"
 #include "maam/plan/lazy_path_search.hpp"
+#include "maam/plan/travel_check.hpp"
 #include "plan/worker_pool.hpp"
 
 namespace maam {
@@ -634,26 +634,15 @@ class Planner {
     const KinematicChain& chain = model_.chain();
     const MachineProfile& profile = model_.profile();
     // Every move is checked against what is printed before the path's first waypoint.
-    auto free = [&](const TravelRoute& route, bool in_range) {
-      const std::vector<TravelPose> poses = travel_poses(chain, profile, from.axes, from_tool, start.axes, to.tool, route);
-      if (in_range)
-        for (const TravelPose& p : poses)
-          if (!model_.linear_in_range(p.axes.linear_mm)) return false;
-      CandidatePose previous{&start.waypoint, from.axes, from_tool};
-      for (const TravelPose& p : poses) {
-        const CandidatePose next{&start.waypoint, p.axes, p.tool};
-        if (!settings_.motion->check_motion(previous, next)) return false;
-        previous = next;
-      }
-      return true;
-    };
-    if (free(TravelRoute{}, false)) return {};
+    const MotionValidator& motion = *settings_.motion;
+    if (travel_free(motion, start.waypoint, from.axes, from_tool,
+                    travel_poses(chain, profile, from.axes, from_tool, start.axes, to.tool, TravelRoute{})))
+      return {};
     ++cs.travels_colliding;
-    for (const TravelRoute& route : travel_reroutes(profile, from.axes, start.axes))
-      if (free(route, true)) {
-        ++cs.travels_rerouted;
-        return route;
-      }
+    if (const auto route = free_reroute(motion, start.waypoint, chain, profile, from.axes, from_tool, start.axes, to.tool)) {
+      ++cs.travels_rerouted;
+      return *route;
+    }
     cs.travels_unavoidable.push_back({to.layer, start.waypoint.id});
     return {};
   }
