@@ -202,6 +202,12 @@ std::vector<AxisConfig> ToolpathGcodeConverter::checked_travel(const WrittenPose
   for (const AxisConfig& q : host) host_poses.push_back({q, tool_, std::nullopt});
   if (travel_free(*collision_checker_, printed, cur.axes, tool_, host_poses)) return host;
   ++summary.travels_colliding;
+  // From or into a colliding pose (reported as such) no route is free.
+  if (!collision_checker_->is_valid({&printed, cur.axes, printed_tool_}) ||
+      !collision_checker_->is_valid({&printed, target, tool_})) {
+    ++summary.travels_at_colliding_poses;
+    return host;
+  }
   // After the host's tool change the route rises with the nozzle that printed last, as the
   // planner's travels do, and the nozzle now selected comes into play at the height.
   if (const auto route = free_reroute(*collision_checker_, printed, chain_, profile_, cur.axes, printed_tool_, target, tool_)) {

@@ -639,6 +639,12 @@ class Planner {
                     travel_poses(chain, profile, from.axes, from_tool, start.axes, to.tool, TravelRoute{})))
       return {};
     ++cs.travels_colliding;
+    // From or into a colliding pose (reported as such) no route is free.
+    if (!settings_.validity->is_valid({&start.waypoint, from.axes, from_tool}) ||
+        !settings_.validity->is_valid({&start.waypoint, start.axes, to.tool})) {
+      ++cs.travels_at_colliding_poses;
+      return {};
+    }
     if (const auto route = free_reroute(motion, start.waypoint, chain, profile, from.axes, from_tool, start.axes, to.tool)) {
       ++cs.travels_rerouted;
       return *route;

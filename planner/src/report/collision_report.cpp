@@ -57,6 +57,7 @@ nlohmann::ordered_json collision_json(const CollisionStats& c, const CollisionSu
           {"travels_checked", cs.travels_checked},
           {"travels_colliding", cs.travels_colliding},
           {"travels_rerouted", cs.travels_rerouted},
+          {"travels_at_colliding_poses", cs.travels_at_colliding_poses},
           {"travels_unavoidable", cs.travels_unavoidable.size()},
           {"travels_unavoidable_list", places_json(cs.travels_unavoidable, layer, id_name)},
           {"note", note}};

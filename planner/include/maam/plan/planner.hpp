@@ -136,7 +136,10 @@ struct CollisionSummary {
   //! Of those, travels whose profile route collides: re-routed when another route is free.
   std::size_t travels_colliding = 0;
   std::size_t travels_rerouted = 0;
-  //! Travels no route makes free, printed by the profile's route: by the waypoint each arrives at.
+  //! Of the colliding ones, travels from or into a pose that collides (an unavoidable waypoint, the
+  //! ends of a colliding edge printed): no route can be free, and the pose is reported already.
+  std::size_t travels_at_colliding_poses = 0;
+  //! Other travels no route makes free, printed by the profile's route: by the waypoint each arrives at.
   std::vector<WaypointPlace> travels_unavoidable;
   //! Breaks whose resume pose or resumed segment still collides (printed and reported): no
   //! candidate of either waypoint's column prints that segment free.
