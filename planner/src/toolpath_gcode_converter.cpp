@@ -477,8 +477,7 @@ void ToolpathGcodeConverter::write_unit(std::string& out, const UnitWaypoints& w
     const std::size_t a = waypoints.start[i] != kNone ? waypoints.start[i] : previous_id;
     const std::size_t b = waypoints.target[i];
     previous_id = b;
-    extruding_line(out, l, a, b, unit_plan);
-    if (b != kNone) printed_id_ = waypoints.base + b, printed_line_ = l.line, printed_tool_ = tool_;
+    extruding_line(out, l, a, b, b == kNone ? kNone : waypoints.base + b, unit_plan);
   }
 }
 
@@ -599,7 +598,7 @@ void ToolpathGcodeConverter::travel_line(std::string& out, const ToolpathLine& l
 }
 
 void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine& l, std::size_t a, std::size_t b,
-                                            const UnitPlan& unit_plan) {
+                                            std::size_t b_id, const UnitPlan& unit_plan) {
   if (!vertical_note_done_ && !reader_.saw_orientation()) {
     vertical_note_done_ = true;
     note(out, l.line, "no I J K nozzle vectors so far: printing with a vertical nozzle (a 3-axis print on this 5-axis machine)");
@@ -626,6 +625,8 @@ void ToolpathGcodeConverter::extruding_line(std::string& out, const ToolpathLine
   const double v = std::clamp(v_host, profile_.tip_speed_min_mm_s, profile_.tip_speed_max_mm_s);
   const double t = segment_time_s(cur.axes, to.axes, length, v, profile_);
   write_move(out, "G1", to, e_out(l.e_text, l.e_amount_mm), t);
+  // The bead is down: a travel from here (a break's, the next one) has it under the nozzle.
+  printed_id_ = b_id, printed_line_ = l.line, printed_tool_ = tool_;
   ++report_.printed_segments;
   if (keep_printed_ends_) report_.printed_ends.push_back({l.line, to.tip_mm});
   if (configs[b].size() > 1) {

@@ -156,8 +156,9 @@ class ToolpathGcodeConverter {
   //! A move line that does not move the tip: a retraction, a prime, a feed change.
   void non_moving_line(std::string& out, const UnitLine& u);
   void travel_line(std::string& out, const ToolpathLine& l, std::size_t next, const UnitPlan& unit_plan);
-  //! The segment from local waypoint a to b, with its break when the plan has one.
-  void extruding_line(std::string& out, const ToolpathLine& l, std::size_t a, std::size_t b, const UnitPlan& unit_plan);
+  //! The segment from local waypoint a to b (`b_id` its id), with its break when the plan has one.
+  void extruding_line(std::string& out, const ToolpathLine& l, std::size_t a, std::size_t b, std::size_t b_id,
+                      const UnitPlan& unit_plan);
   void note(std::string& out, std::size_t line, const std::string& message);
   //! The first time: our comment, G90, the host's extrusion mode restated, the feed mode.
   void preamble(std::string& out, bool relative_e);
