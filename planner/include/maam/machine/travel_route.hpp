@@ -1,7 +1,7 @@
 // The machine moves of a travel between two printed paths: lift along the nozzle, rise to a
 // height when the rotaries turn far, move across, come down over the next start, approach it along
-// its nozzle. The writer writes them and the planner checks them; a route other than the
-// profile's is the planner's answer to a travel that collides.
+// its nozzle. The writer writes them, and the planner and the G-code input check them; a route
+// other than the profile's is their answer to a travel that collides.
 #pragma once
 
 #include <optional>
