@@ -1,11 +1,13 @@
-// How often the idle nozzle would collide with the plan as made: the planner checks only the
-// nozzle that prints. For every planned point, the other tool's nozzle at the same machine pose,
-// its tip raised by each given lift, is checked against the same material; a markdown table.
-// Run: build/maam-bench-idle-nozzle [--models DIR] [--lifts 0,5,10,20].
+// What checking the whole carriage changes. Each reference model is planned twice: checking only
+// the printing nozzle, and checking the whole carriage (the nozzle that is not printing among it,
+// raised by its tool's idle lift). Every planned point of both plans is then checked with the
+// whole carriage; a markdown table of those collisions, the plans' collision breaks, unavoidable
+// waypoints and planning times.
+// Run: build/maam-bench-idle-nozzle [--models DIR] [--machine FILE].
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,27 +37,49 @@ maam::PrintJob read_model(const std::filesystem::path& dir, maam::UpAxis up, con
   return job;
 }
 
+struct Run {
+  std::size_t points = 0, carriage_collides = 0, breaks = 0, unavoidable = 0;
+  double seconds = 0.0;
+};
+
+//! Plans with `checker` and checks every planned point with `judge` (the whole carriage).
+Run plan_and_judge(const maam::PrintJob& job, const maam::MachineProfile& profile, const maam::FastCollisionChecker& checker,
+                   const maam::FastCollisionChecker& judge) {
+  Run run;
+  maam::PlannerSettings settings = maam::PlannerSettings::from_profile(profile);
+  settings.validity = &checker;
+  settings.motion = &checker;
+  std::vector<maam::TrajectoryPath> planned;
+  settings.paths_planned = [&](std::vector<maam::TrajectoryPath>& paths) {
+    for (maam::TrajectoryPath& path : paths) planned.push_back(path);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  const maam::PlanResult result = maam::plan(job, profile, settings);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const maam::TrajectoryPath& path : planned)
+    for (const maam::TrajectoryPoint& p : path.points) {
+      ++run.points;
+      run.carriage_collides += judge.is_valid({&p.waypoint, p.axes, path.tool}) ? 0 : 1;
+    }
+  run.breaks = result.summary.collision.breaks_for_collision;
+  run.unavoidable = result.summary.collision.unavoidable.size();
+  return run;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"The idle nozzle against the plan as made, over the reference models"};
+  CLI::App app{"Planning with the printing nozzle alone and with the whole carriage, over the reference models"};
   std::string shared = "../shared/datasets/maam-reference/models";
   std::string machine = "machine_profiles/reference_platform_bc.json";
-  std::vector<double> lifts{0.0, 5.0, 10.0, 20.0};
   app.add_option("--models", shared, "folder holding the reference models");
-  app.add_option("--machine", machine, "machine profile (two tools)");
-  app.add_option("--lifts", lifts, "idle tip raised by these [mm]")->delimiter(',');
+  app.add_option("--machine", machine, "machine profile");
   CLI11_PARSE(app, argc, argv);
 
   const maam::MachineProfile profile = maam::load_machine_profile(machine);
-  if (profile.tools.size() != 2) {
-    std::fprintf(stderr, "maam-bench-idle-nozzle: %s has %zu tools; it needs two\n", machine.c_str(), profile.tools.size());
-    return 1;
-  }
-  std::string head = "| model | points |", rule = "|---|---|";
-  for (const double lift : lifts) head += fmt::format(" idle nozzle collides, raised {} mm |", lift), rule += "---|";
-  std::puts(head.c_str());
-  std::puts(rule.c_str());
+  std::puts("| model | points | nozzle only: carriage collides at | breaks for collision | whole carriage: collides at | "
+            "breaks for collision | unavoidable | planning s (nozzle only / whole carriage) |");
+  std::puts("|---|---|---|---|---|---|---|---|");
   for (const maam::bench::ReferenceModel& m : maam::bench::kReferenceModels) {
     const std::filesystem::path dir = std::filesystem::path(shared) / m.name;
     if (!std::filesystem::is_directory(dir / "waypoint")) {
@@ -64,34 +88,18 @@ int main(int argc, char** argv) {
     }
     const maam::PrintJob job = read_model(dir, m.up, profile);
     const maam::CollisionMeshes meshes = maam::load_collision_meshes(profile);
-    const maam::CollisionModel model(profile, meshes, job);
-    const maam::FastCollisionChecker checker(model);
-    // One model per lift with every tool's tip raised by it: a tool's idle place.
-    std::vector<maam::MachineProfile> raised(lifts.size(), profile);
-    std::vector<std::unique_ptr<maam::CollisionModel>> idle_models;
-    std::vector<std::unique_ptr<maam::FastCollisionChecker>> idle;
-    for (std::size_t k = 0; k < lifts.size(); ++k) {
-      for (maam::Tool& tool : raised[k].tools) tool.offset_mm.z() += lifts[k];
-      idle_models.push_back(std::make_unique<maam::CollisionModel>(raised[k], meshes, job));
-      idle.push_back(std::make_unique<maam::FastCollisionChecker>(*idle_models.back()));
-    }
-    maam::PlannerSettings settings = maam::PlannerSettings::from_profile(profile);
-    settings.validity = &checker;
-    settings.motion = &checker;
-    std::size_t points = 0;
-    std::vector<std::size_t> colliding(lifts.size(), 0);
-    settings.paths_planned = [&](std::vector<maam::TrajectoryPath>& paths) {
-      for (const maam::TrajectoryPath& path : paths)
-        for (const maam::TrajectoryPoint& p : path.points) {
-          ++points;
-          for (std::size_t k = 0; k < lifts.size(); ++k)
-            colliding[k] += idle[k]->is_valid({&p.waypoint, p.axes, 1 - path.tool}) ? 0 : 1;
-        }
+    maam::CollisionSettings nozzle_only;
+    nozzle_only.whole_carriage = false;
+    const maam::CollisionModel whole_model(profile, meshes, job), nozzle_model(profile, meshes, job, nozzle_only);
+    const maam::FastCollisionChecker whole(whole_model), nozzle(nozzle_model);
+    const Run before = plan_and_judge(job, profile, nozzle, whole);
+    const Run after = plan_and_judge(job, profile, whole, whole);
+    const auto share = [](const Run& r) {
+      return fmt::format("{} ({:.2f}%)", r.carriage_collides, 100.0 * double(r.carriage_collides) / double(r.points));
     };
-    maam::plan(job, profile, settings);
-    std::string row = fmt::format("| {} | {} |", m.name, points);
-    for (const std::size_t c : colliding) row += fmt::format(" {} ({:.1f}%) |", c, 100.0 * double(c) / double(points));
-    std::puts(row.c_str());
+    std::puts(fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.2f} / {:.2f} |", m.name, after.points, share(before),
+                          before.breaks, share(after), after.breaks, after.unavoidable, before.seconds, after.seconds)
+                  .c_str());
     std::fflush(stdout);
   }
   return 0;

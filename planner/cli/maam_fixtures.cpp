@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   large->add_option("--prone", large_options.prone,
                     "how collision-prone, 0 to 1: the rim's and the pit's tilt, support close beside the part")
       ->capture_default_str();
-  auto* meshes = app.add_subcommand("reference-meshes", "the reference machine's head and platform meshes");
+  auto* meshes = app.add_subcommand("reference-meshes", "the reference machine's carriage and platform meshes");
   std::filesystem::path mesh_folder;
   meshes->add_option("folder", mesh_folder, "output folder (gets reference_head.obj, reference_platform.obj)")->required();
   auto* all_meshes = app.add_subcommand("machine-meshes", "the head and platform meshes of every shipped machine");
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   try {
     if (*meshes) {
       std::filesystem::create_directories(mesh_folder);
-      maam::save_obj(maam::make_head_mesh({}), mesh_folder / "reference_head.obj");
+      maam::save_obj(maam::make_reference_carriage_mesh(), mesh_folder / "reference_head.obj");
       maam::save_obj(maam::make_platform_mesh({}), mesh_folder / "reference_platform.obj");
       std::printf("maam-fixtures: wrote the reference meshes to %s\n", mesh_folder.string().c_str());
       return 0;

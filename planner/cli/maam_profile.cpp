@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "maam/collision/carriage.hpp"
 #include "maam/error.hpp"
 #include "maam/machine/machine_profile.hpp"
 #include "maam/machine/profile_tools.hpp"
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
     for (const fs::path& f : files) {
       try {
         const maam::MachineProfile m = maam::load_machine_profile(maam::resolve_machine_profile(f.string()));
+        maam::carriage_parts(m, maam::load_obj(m.head_mesh));  // every tool's nozzle in the carriage
         std::printf("%s: valid (%s, %s, dialect %s)\n", m.source.string().c_str(), m.name.c_str(),
                     m.configuration.c_str(), maam::to_string(m.dialect));
       } catch (const maam::InputError& e) {

@@ -18,7 +18,7 @@ MachineProfile reference_machine(Dialect dialect) {
   m.rotary[1].continuous = true;
   m.rotary[1].max_speed_rad_s = deg_to_rad(50);
   m.part_origin_mm = Vec3(0, 0, 40.5);
-  m.tools = {Tool{"model", Vec3::Zero()}, Tool{"support", Vec3(40, 0, 0)}};
+  m.tools = {Tool{"model", Vec3::Zero(), 30.0}, Tool{"support", Vec3(40, 0, 0), 30.0}};  // the shipped idle lift
   m.dialect = dialect;
   return m;
 }

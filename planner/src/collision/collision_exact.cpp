@@ -39,11 +39,14 @@ ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& he
                                                              const Eigen::Isometry3d& head_to_part,
                                                              std::size_t order_limit) const {
   Obstacles o;
-  o.triangles = platform_;
   Vec3 lo = head_to_part * head.hull.vertices.front(), hi = lo;
   for (const Vec3& v : head.hull.vertices) {
     const Vec3 p = head_to_part * v;
     lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  }
+  for (const auto* t : platform_) {
+    const Vec3 tlo = (*t)[0].cwiseMin((*t)[1]).cwiseMin((*t)[2]), thi = (*t)[0].cwiseMax((*t)[1]).cwiseMax((*t)[2]);
+    if ((tlo.array() <= hi.array()).all() && (thi.array() >= lo.array()).all()) o.triangles.push_back(t);
   }
   if (++query_ == 0) std::fill(seen_.begin(), seen_.end(), 0), query_ = 1;
   const auto& beads = model_.beads();
@@ -65,20 +68,22 @@ ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& he
 }
 
 bool ExactCollisionChecker::pose_free(const AxisConfig& q, int tool, std::size_t order_limit) const {
-  return free_with(model_.head(), q, tool, order_limit);
+  return free_with(model_.head_parts(tool), q, tool, order_limit);
 }
 
 bool ExactCollisionChecker::inflated_pose_free(const AxisConfig& q, int tool, std::size_t order_limit,
                                                std::size_t level) const {
-  return free_with(model_.inflated_head(level), q, tool, order_limit);
+  return free_with(model_.inflated_parts(tool, level), q, tool, order_limit);
 }
 
-bool ExactCollisionChecker::free_with(const HeadShape& head, const AxisConfig& q, int tool,
+bool ExactCollisionChecker::free_with(const std::vector<HeadShape>& parts, const AxisConfig& q, int tool,
                                       std::size_t order_limit) const {
-  const Eigen::Isometry3d to_part = model_.head_to_part(q, tool);
-  const Obstacles o = near(head, to_part, order_limit);
-  return !head_collides(head, to_part, o.beads, o.triangles) &&
-         !head_collides(head, model_.head_to_machine(q, tool), {}, frame_);
+  const Eigen::Isometry3d to_part = model_.head_to_part(q, tool), to_machine = model_.head_to_machine(q, tool);
+  for (const HeadShape& head : parts) {
+    const Obstacles o = near(head, to_part, order_limit);
+    if (head_collides(head, to_part, o.beads, o.triangles) || head_collides(head, to_machine, {}, frame_)) return false;
+  }
+  return true;
 }
 
 bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
@@ -87,11 +92,16 @@ bool ExactCollisionChecker::is_valid(const CandidatePose& pose) const {
 
 double ExactCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
   const Eigen::Isometry3d to_part = model_.head_to_part(pose.axes, pose.tool);
-  const Obstacles o = near(model_.head(), to_part, pose.waypoint->id);
-  const double depth = head_penetration_mm(model_.head(), to_part, o.beads, o.triangles, stop_above_mm);
-  if (depth > stop_above_mm) return depth;
-  return std::max(depth, head_penetration_mm(model_.head(), model_.head_to_machine(pose.axes, pose.tool), {}, frame_,
-                                             stop_above_mm));
+  const Eigen::Isometry3d to_machine = model_.head_to_machine(pose.axes, pose.tool);
+  double depth = 0.0;
+  for (const HeadShape& head : model_.head_parts(pose.tool)) {
+    const Obstacles o = near(head, to_part, pose.waypoint->id);
+    depth = std::max(depth, head_penetration_mm(head, to_part, o.beads, o.triangles, stop_above_mm));
+    if (depth > stop_above_mm) return depth;
+    depth = std::max(depth, head_penetration_mm(head, to_machine, {}, frame_, stop_above_mm));
+    if (depth > stop_above_mm) return depth;
+  }
+  return depth;
 }
 
 bool ExactCollisionChecker::check_motion(const CandidatePose& from, const CandidatePose& to) const {

@@ -177,9 +177,17 @@ struct FastCollisionChecker::Impl {
     std::size_t last_plane = 0;           //!< the face plane that separated last
   };
 
-  //! Shape ids: the head itself, and the head inflated at the model's level k.
+  //! Shape ids: the carriage's parts themselves, and the parts inflated at the model's level k.
   static constexpr std::size_t kHead = 0;
   static constexpr std::size_t inflated(std::size_t level) { return 1 + level; }
+
+  //! One convex part of the carriage as the tests need it.
+  struct Part {
+    const HeadShape* shape = nullptr;
+    std::shared_ptr<fcl::Convexd> convex;
+    std::vector<Vec3> rays;               //!< ray ends in the tip frame
+    std::vector<Vec3> probe_rays;         //!< a few of the uninflated part's, for edge probes
+  };
 
   explicit Impl(const CollisionModel& m) : model(m) {
     device = rtcNewDevice("threads=1");
@@ -203,18 +211,26 @@ struct FastCollisionChecker::Impl {
       }
       frame_mesh->endModel();
     }
-    shapes.push_back(&model.head());  // at kHead, then each level at inflated(level)
-    for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) shapes.push_back(&model.inflated_head(k));
-    for (const HeadShape* shape : shapes) {
-      convexes.push_back(to_fcl(shape->hull));
-      auto& ends = rays.emplace_back();
-      const auto& v = shape->hull.vertices;
-      const std::size_t n = std::min<std::size_t>(kRays, v.size());
-      for (std::size_t k = 0; k < n; ++k) ends.push_back(v[k * v.size() / n]);
+    const auto add = [](std::vector<std::vector<Part>>& by_shape, const std::vector<HeadShape>& shapes) {
+      auto& out = by_shape.emplace_back();
+      for (const HeadShape& shape : shapes) {
+        Part& p = out.emplace_back();
+        p.shape = &shape;
+        p.convex = to_fcl(shape.hull);
+        const auto& v = shape.hull.vertices;
+        const std::size_t n = std::min<std::size_t>(kRays, v.size());
+        for (std::size_t k = 0; k < n; ++k) p.rays.push_back(v[k * v.size() / n]);
+        for (std::size_t k = 0; k < p.rays.size(); k += p.rays.size() / kProbeRays + 1) p.probe_rays.push_back(p.rays[k]);
+      }
+    };
+    for (std::size_t t = 0; t < model.tool_count(); ++t) {
+      auto& by_shape = parts.emplace_back();  // kHead, then each level at inflated(level)
+      add(by_shape, model.head_parts(int(t)));
+      for (std::size_t k = 0; k < model.inflation_levels().size(); ++k) add(by_shape, model.inflated_parts(int(t), k));
     }
-    for (std::size_t k = 0; k < rays[0].size(); k += rays[0].size() / kProbeRays + 1)
-      probe_rays.push_back(rays[0][k]);
   }
+
+  const std::vector<Part>& parts_of(int tool, std::size_t shape_id) const { return parts[std::size_t(tool)][shape_id]; }
 
   //! Scenes for the model's layers that have none yet (all, on construction). Runs beside no query.
   void add_layers() {
@@ -424,6 +440,15 @@ struct FastCollisionChecker::Impl {
     return separated;
   }
 
+  //! Whether one face plane of the screen, pushed out by the grow, has the whole triangle beyond it.
+  static bool triangle_beyond_a_face(Query& q, const std::array<Vec3, 3>& t) {
+    return a_plane_separates(q, q.screen->planes.size(), [&](const Eigen::Vector4d& p) {
+      const Vec3 n = p.head<3>();
+      const double o = p.w() + q.grow;
+      return n.dot(t[0]) > o && n.dot(t[1]) > o && n.dot(t[2]) > o;
+    });
+  }
+
   //! Whether the bead counts for the query: within the sphere, of order <= limit and not screened
   //! off; collected or answered.
   static bool visit_bead(RTCPointQueryFunctionArguments* args, Query& q, const Bead& b) {
@@ -466,6 +491,8 @@ struct FastCollisionChecker::Impl {
     const std::array<Vec3, 3>* t = &q->self->model.platform()[args->primID];
     if ((closest_point_on_triangle(q->centre, (*t)[0], (*t)[1], (*t)[2]) - q->centre).norm() > q->radius) return false;
     q->near = true;
+    // A triangle wholly beyond a face plane misses the shape (a raised nozzle above the platform).
+    if (q->screen && triangle_beyond_a_face(*q, *t)) return false;
     q->found = true;
     if (q->window) {
       q->window->triangles.push_back(t);
@@ -557,16 +584,16 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  //! Whether shape `shape_id` placed by `to_part` meets one of the beads, exactly. Platform
-  //! triangles never get here: the pose check tests them itself. `screened`: the beads passed
+  //! Whether the part placed by `to_part` meets one of the beads, exactly. Platform triangles
+  //! never get here: the pose check tests them itself. `screened`: the beads passed
   //! bead_separated already.
-  bool fcl_collides(std::size_t shape_id, const Eigen::Isometry3d& to_part, const std::vector<const Bead*>& beads,
-                    bool screened = false) const {
-    const fcl::Convexd& head = *convexes[shape_id];
+  static bool fcl_collides(const Part& part, const Eigen::Isometry3d& to_part, const std::vector<const Bead*>& beads,
+                           bool screened = false) {
+    const fcl::Convexd& head = *part.convex;
     const fcl::Transform3d tf_head(to_part.matrix());
     fcl::CollisionRequestd request;
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
-    const HeadShape& shape = *shapes[shape_id];
+    const HeadShape& shape = *part.shape;
     for (const Bead* b : beads) {
       if (!screened && bead_separated(shape, placed(*b, to_head))) continue;
       if (fcl_bead_collides(head, tf_head, *b, request)) return true;
@@ -583,13 +610,12 @@ struct FastCollisionChecker::Impl {
 
   //! The parts fixed in the frame are few and static: a sphere against their box first, FCL on
   //! their BVH after.
-  bool frame_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t shape_id) const {
+  bool frame_free(CollisionStats& stats, const Eigen::Isometry3d& to_machine, const Part& part) const {
     if (!frame_mesh) return true;
-    const HeadShape& shape = *shapes[shape_id];
-    const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
+    const HeadShape& shape = *part.shape;
     if (frame_clear(to_machine * shape.centre_mm, shape.bounding_radius_mm)) return true;
     ++stats.passed_to_fcl;
-    const fcl::Convexd& head = *convexes[shape_id];
+    const fcl::Convexd& head = *part.convex;
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
     if (fcl::collide(&head, fcl::Transform3d(to_machine.matrix()), frame_mesh.get(), fcl::Transform3d::Identity(),
@@ -599,17 +625,65 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  //! Shape `shape_id` at q against obstacles of order <= limit.
+  //! The parts of shape `shape_id` at q against obstacles of order <= limit.
   bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t shape_id) const {
     ++stats.pose_checks;
-    if (!frame_free(stats, q, tool, shape_id)) return false;
+    const std::vector<Part>& ps = parts_of(tool, shape_id);
+    if (frame_mesh) {
+      const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
+      for (const Part& p : ps)
+        if (!frame_free(stats, to_machine, p)) return false;
+    }
     activate(limit);
-    const HeadShape& shape = *shapes[shape_id];
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
-    // One query collects what lies within the head's sphere and no face plane of the head
+    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    // A colliding part decides the pose; a free pose counts the costliest test a part needed.
+    Decided free = Decided::free_early;
+    for (const Part& p : ps) {
+      const Decided d = part_decided(stats, p, to_part, to_head, limit);
+      if (d >= Decided::colliding_by_planes) return count(stats, d), false;
+      free = std::max(free, d);
+    }
+    count(stats, free);
+    return true;
+  }
+
+  //! Part k of shape `shape_id` alone at q (a sweep is cut part by part).
+  bool part_pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t shape_id,
+                      std::size_t k) const {
+    ++stats.pose_checks;
+    const Part& p = parts_of(tool, shape_id)[k];
+    if (frame_mesh && !frame_free(stats, model.head_to_machine(q, tool), p)) return false;
+    activate(limit);
+    const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
+    const Decided d = part_decided(stats, p, to_part, to_part.inverse(Eigen::Isometry), limit);
+    count(stats, d);
+    return d < Decided::colliding_by_planes;
+  }
+
+  //! What decided a part, in the order of the tests' cost; free ones before colliding ones.
+  enum class Decided { free_early, free_by_planes, free_by_fcl, colliding_by_planes, colliding_by_platform,
+                       colliding_by_rays, colliding_by_fcl };
+
+  static void count(CollisionStats& stats, Decided d) {
+    switch (d) {
+      case Decided::free_early: ++stats.decided_free_early; break;
+      case Decided::free_by_planes: ++stats.decided_free_by_planes; break;
+      case Decided::free_by_fcl: ++stats.passed_to_fcl; break;
+      case Decided::colliding_by_planes: ++stats.decided_colliding_by_planes; break;
+      case Decided::colliding_by_platform: ++stats.decided_by_platform; break;
+      case Decided::colliding_by_rays: ++stats.decided_colliding_early; break;
+      case Decided::colliding_by_fcl: ++stats.passed_to_fcl, ++stats.confirmed_colliding_by_fcl; break;
+    }
+  }
+
+  //! One part placed by `to_part` against the obstacles of order <= limit.
+  Decided part_decided(CollisionStats& stats, const Part& part, const Eigen::Isometry3d& to_part,
+                       const Eigen::Isometry3d& to_head, std::size_t limit) const {
+    const HeadShape& shape = *part.shape;
+    // One query collects what lies within the part's sphere and no face plane of the part
     // separates from it (near material the pose is most often free: rays and FCL see only
     // those beads). With nothing near it costs what a stop-at-the-first query would.
-    const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
     Window w;
     Query query{.self = this,
                 .limit = limit,
@@ -620,35 +694,16 @@ struct FastCollisionChecker::Impl {
                 .to_head = &to_head,
                 .prove_inside = true};
     run(stats, query);
-    if (query.proven) {
-      ++stats.decided_colliding_by_planes;
-      return false;
-    }
-    if (!query.near) {
-      ++stats.decided_free_early;
-      return true;
-    }
+    if (query.proven) return Decided::colliding_by_planes;
+    if (!query.near) return Decided::free_early;
     // The platform's triangles get the exact test itself (few reach the window).
     for (const auto* t : w.triangles)
-      if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2])) {
-        ++stats.decided_by_platform;
-        return false;
-      }
+      if (triangle_intersects(shape.hull, to_head * (*t)[0], to_head * (*t)[1], to_head * (*t)[2]))
+        return Decided::colliding_by_platform;
     const std::vector<const Bead*>& near = w.beads;
-    if (near.empty()) {
-      ++stats.decided_free_by_planes;
-      return true;
-    }
-    if (ray_proves_collision(stats, shape, rays[shape_id], to_part, limit)) {
-      ++stats.decided_colliding_early;
-      return false;
-    }
-    ++stats.passed_to_fcl;
-    if (fcl_collides(shape_id, to_part, near, true)) {
-      ++stats.confirmed_colliding_by_fcl;
-      return false;
-    }
-    return true;
+    if (near.empty()) return Decided::free_by_planes;
+    if (ray_proves_collision(stats, shape, part.rays, to_part, limit)) return Decided::colliding_by_rays;
+    return fcl_collides(part, to_part, near, true) ? Decided::colliding_by_fcl : Decided::free_by_fcl;
   }
 
   static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
@@ -661,12 +716,9 @@ struct FastCollisionChecker::Impl {
   std::vector<RTCGeometry> point_instances;
   std::deque<BeadSpan> spans;             //!< a deque: the geometries keep pointers to their span
   std::vector<std::size_t> layer_offset;  //!< first bead of each layer (beads are in print order)
-  std::vector<const HeadShape*> shapes;
-  std::vector<std::shared_ptr<fcl::Convexd>> convexes;  //!< per shape
+  std::vector<std::vector<std::vector<Part>>> parts;  //!< per tool, per shape id
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> frame_mesh;  //!< null without parts fixed in the frame
   Vec3 frame_lo = Vec3::Zero(), frame_hi = Vec3::Zero();
-  std::vector<std::vector<Vec3>> rays;    //!< per shape: ray ends in the head frame
-  std::vector<Vec3> probe_rays;           //!< a few of the head's, for edge probes
   mutable std::atomic<std::size_t> active_layer{kNone};
   mutable std::mutex activation;
 };
@@ -690,24 +742,28 @@ double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double st
   const std::size_t limit = pose.waypoint->id;
   impl_->activate(limit);
   const Eigen::Isometry3d to_part = impl_->model.head_to_part(pose.axes, pose.tool);
-  const HeadShape& shape = impl_->model.head();
-  Impl::Window w;
-  impl_->any_within(stats_, to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
-  // FCL tells which beads are in contact, so the costly contact search is skipped for them; the
-  // depth is known bead by bead and the ranking needs no more once it passes the bound.
-  double depth = head_penetration_mm(shape, to_part, {}, w.triangles, stop_above_mm);
+  const Eigen::Isometry3d to_machine = impl_->model.head_to_machine(pose.axes, pose.tool);
+  double depth = 0.0;
   std::vector<const Bead*> one(1);
-  for (const Bead* b : w.beads) {
-    if (depth > stop_above_mm) break;
-    one[0] = b;
-    if (!impl_->fcl_collides(Impl::kHead, to_part, one)) continue;
-    depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
-  }
-  if (depth <= stop_above_mm && !impl_->frame_free(stats_, pose.axes, pose.tool, Impl::kHead)) {
-    std::vector<const std::array<Vec3, 3>*> frame;
-    for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
-    depth = std::max(depth, head_penetration_mm(shape, impl_->model.head_to_machine(pose.axes, pose.tool), {}, frame,
-                                                stop_above_mm));
+  for (const Impl::Part& part : impl_->parts_of(pose.tool, Impl::kHead)) {
+    const HeadShape& shape = *part.shape;
+    Impl::Window w;
+    impl_->any_within(stats_, to_part * shape.centre_mm, shape.bounding_radius_mm, limit, &w);
+    // FCL tells which beads are in contact, so the costly contact search is skipped for them; the
+    // depth is known bead by bead and the ranking needs no more once it passes the bound.
+    depth = std::max(depth, head_penetration_mm(shape, to_part, {}, w.triangles, stop_above_mm));
+    for (const Bead* b : w.beads) {
+      if (depth > stop_above_mm) return depth;
+      one[0] = b;
+      if (!Impl::fcl_collides(part, to_part, one)) continue;
+      depth = std::max(depth, head_penetration_mm(shape, to_part, one, {}, stop_above_mm, true));
+    }
+    if (depth <= stop_above_mm && !impl_->frame_free(stats_, to_machine, part)) {
+      std::vector<const std::array<Vec3, 3>*> frame;
+      for (const auto& t : impl_->model.frame_parts()) frame.push_back(&t);
+      depth = std::max(depth, head_penetration_mm(shape, to_machine, {}, frame, stop_above_mm));
+    }
+    if (depth > stop_above_mm) return depth;
   }
   return depth;
 }
@@ -717,34 +773,43 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
   ++stats_.edge_checks;
   const std::size_t limit = std::max(from.waypoint->id, to.waypoint->id);
   const CollisionModel& model = m.model;
-  // Every pose of an interval holds the head within half the bound of the head at its middle pose.
-  const HeadShape& shape = model.head();
   m.activate(limit);
-  bool whole = true;  // the first interval tested is the whole move
-  const auto interval_test = [&](const AxisConfig& mid, double bound) {
-    const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
-    const bool first = whole;
-    whole = false;
-    // The machine-frame pose is needed only for parts fixed there.
-    const bool frame_ok = !m.frame_mesh || m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm,
-                                                         shape.bounding_radius_mm + 0.5 * bound);
-    if (frame_ok && m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) {
-      if (first) ++stats_.edges_free_early;
-      return CollisionModel::Interval::free;
-    }
-    // The head itself at the middle pose of a long interval: a proven hit settles the edge before
-    // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
-    if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
-    ++stats_.pose_checks;
-    if (m.ray_proves_collision(stats_, model.head(), m.probe_rays, to_part, limit)) {
-      ++stats_.decided_colliding_early;
-      return CollisionModel::Interval::colliding;
-    }
-    return CollisionModel::Interval::unknown;
-  };
-  return model.sweep_free(from.axes, to.axes, to.tool, interval_test, [&](const AxisConfig& q, std::size_t level) {
-    return m.pose_free(stats_, q, to.tool, limit, Impl::inflated(level));
-  });
+  // Part by part: the nozzle's sweep is mostly settled whole, while a part passing material
+  // close by is cut finer, and those leaves then test that part alone.
+  const std::vector<Impl::Part>& parts = m.parts_of(to.tool, Impl::kHead);
+  bool free_whole = true;  // every part's sweep settled by its first interval, the whole move
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Impl::Part& part = parts[k];
+    const HeadShape& shape = *part.shape;
+    bool whole = true;
+    // Every pose of an interval holds the part within half the bound of its place at the middle pose.
+    const auto interval_test = [&](const AxisConfig& mid, double bound) {
+      const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
+      const bool first = whole;
+      whole = false;
+      // The machine-frame pose is needed only for parts fixed there.
+      const bool frame_ok = !m.frame_mesh || m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm,
+                                                           shape.bounding_radius_mm + 0.5 * bound);
+      if (frame_ok && m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) return CollisionModel::Interval::free;
+      if (first) free_whole = false;
+      // The part itself at the middle pose of a long interval: a proven hit settles the edge before
+      // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
+      if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
+      ++stats_.pose_checks;
+      if (m.ray_proves_collision(stats_, shape, part.probe_rays, to_part, limit)) {
+        ++stats_.decided_colliding_early;
+        return CollisionModel::Interval::colliding;
+      }
+      return CollisionModel::Interval::unknown;
+    };
+    const auto leaf_free = [&](const AxisConfig& q, std::size_t level) {
+      return m.part_pose_free(stats_, q, to.tool, limit, Impl::inflated(level), k);
+    };
+    if (!model.sweep_free(from.axes, to.axes, to.tool, interval_test, leaf_free)) return false;
+    if (whole) free_whole = false;  // the move was cut into leaves from the start
+  }
+  if (free_whole) ++stats_.edges_free_early;
+  return true;
 }
 
 }  // namespace maam

@@ -160,8 +160,11 @@ ConvexPolytope convex_hull(const std::vector<Vec3>& points) {
 
 namespace {
 
-void finish_shape(HeadShape& s) {
+//! The bounding sphere's centre and the core are searched on the vertical line through `axis_xy`:
+//! the part's own axis (a nozzle standing beside the printing one has its own).
+void finish_shape(HeadShape& s, const Eigen::Vector2d& axis_xy) {
   const auto& v = s.hull.vertices;
+  const auto on_axis = [&](double z) { return Vec3(axis_xy.x(), axis_xy.y(), z); };
   double zmin = std::numeric_limits<double>::infinity(), zmax = -zmin;
   for (const Vec3& p : v) {
     zmin = std::min(zmin, p.z());
@@ -170,18 +173,18 @@ void finish_shape(HeadShape& s) {
   }
   auto radius_at = [&](double h) {
     double r = 0.0;
-    for (const Vec3& p : v) r = std::max(r, (p - Vec3(0, 0, h)).norm());
+    for (const Vec3& p : v) r = std::max(r, (p - on_axis(h)).norm());
     return r;
   };
   const double h = argmin_convex(radius_at, zmin, zmax);
-  s.centre_mm = Vec3(0, 0, h);
+  s.centre_mm = on_axis(h);
   s.bounding_radius_mm = radius_at(h) * (1.0 + 1e-12) + 1e-9;
   auto depth_at = [&](const Vec3& c) { return -plane_distance(s.hull, c); };
-  const double hc = argmin_convex([&](double z) { return -depth_at(Vec3(0, 0, z)); }, zmin, zmax);
+  const double hc = argmin_convex([&](double z) { return -depth_at(on_axis(z)); }, zmin, zmax);
   Vec3 centroid = Vec3::Zero();
   for (const Vec3& p : v) centroid += p;
   centroid /= double(v.size());
-  s.core_mm = depth_at(Vec3(0, 0, hc)) >= depth_at(centroid) ? Vec3(0, 0, hc) : centroid;
+  s.core_mm = depth_at(on_axis(hc)) >= depth_at(centroid) ? on_axis(hc) : centroid;
   s.inradius_mm = depth_at(s.core_mm);
   if (!(s.inradius_mm > 0.0)) throw std::invalid_argument("head shape: the hull has no interior");
 }
@@ -192,6 +195,10 @@ HeadShape make_head_shape(const TriangleMesh& head_mesh, double clearance_mm) {
   std::vector<Vec3> points;
   points.reserve(head_mesh.vertices.size());
   for (const auto& p : head_mesh.vertices) points.push_back(p.cast<double>());
+  return make_head_shape(points, clearance_mm, Eigen::Vector2d::Zero());
+}
+
+HeadShape make_head_shape(const std::vector<Vec3>& points, double clearance_mm, const Eigen::Vector2d& axis_xy) {
   const ConvexPolytope full = convex_hull(points);
   std::vector<Vec3> kept;
   for (const Vec3& p : full.vertices)
@@ -210,7 +217,7 @@ HeadShape make_head_shape(const TriangleMesh& head_mesh, double clearance_mm) {
   } catch (const std::invalid_argument&) {
     throw std::invalid_argument("head mesh: nothing of it lies above the tip clearance");
   }
-  finish_shape(s);
+  finish_shape(s, axis_xy);
   return s;
 }
 
@@ -223,7 +230,7 @@ HeadShape inflate_head_shape(const HeadShape& shape, double inflate_mm) {
     const Vec3& n = s.hull.normals[j];
     s.hull.offsets[j] = n.dot(shape.core_mm) + scale * (shape.hull.offsets[j] - n.dot(shape.core_mm));
   }
-  finish_shape(s);
+  finish_shape(s, shape.centre_mm.head<2>());
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "maam/collision/carriage.hpp"
 #include "maam/error.hpp"
 
 namespace maam {
@@ -30,16 +31,24 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
                                const CollisionSettings& settings)
     : profile_(profile), chain_(profile.chain()), settings_(settings) {
   if (!(settings.sweep_inflation_mm > 0.0)) throw std::invalid_argument("collision: sweep inflation must be > 0");
-  head_ = make_head_shape(head_mesh, profile.tip_clearance_mm);
-  swept_ = inflate_head_shape(head_, settings.sweep_inflation_mm);
-  for (const Vec3& v : swept_.hull.vertices) reach_mm_ = std::max(reach_mm_, v.norm());
   if (!(settings.min_sweep_inflation_mm > 0.0 && settings.min_sweep_inflation_mm <= settings.sweep_inflation_mm))
     throw std::invalid_argument("collision: the minimum sweep inflation must be in (0, sweep inflation]");
   for (double e = settings.sweep_inflation_mm;; e *= 0.5) {
     levels_.push_back(e);
-    inflated_.push_back(inflate_head_shape(head_, e));
     if (e * 0.5 < settings.min_sweep_inflation_mm * (1.0 - 1e-9)) break;
   }
+  for (CarriageParts& carriage : carriage_parts(profile, head_mesh)) {
+    ToolHead& t = tools_.emplace_back();
+    t.parts = std::move(carriage.parts);
+    if (!settings.whole_carriage) t.parts.resize(1);
+    for (const double e : levels_) {
+      auto& level = t.inflated.emplace_back();
+      for (const HeadShape& part : t.parts) level.push_back(inflate_head_shape(part, e));
+    }
+    for (const HeadShape& part : t.inflated.front())
+      for (const Vec3& v : part.hull.vertices) t.reach_mm = std::max(t.reach_mm, v.norm());
+  }
+  swept_ = tools_.front().inflated.front().front();
   // A head point reaches the part frame through the head-side rotations (the last listed first),
   // the linear axes, then the table-side ones (the first listed, nearest the base, first).
   std::size_t placed = 0;
@@ -153,6 +162,7 @@ AxisConfig midpoint(const AxisConfig& a, const AxisConfig& b) {
 CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool) const {
   SweepEnd e;
   e.q = q;
+  e.reach_mm = tools_[std::size_t(tool)].reach_mm;
   const Vec3 tip = profile_.tools[std::size_t(tool)].offset_mm;  // carriage frame
   const Eigen::Isometry3d to_machine = chain_.head_to_machine(q);
   const Vec3 machine = to_machine * tip;
@@ -200,9 +210,9 @@ double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const
     turns += w;
   }
   if (!linear_added) head_accel = accel, head_turns = turns;
-  const double part = (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel + turns * reach_mm_;
+  const double part = (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel + turns * a.reach_mm;
   if (frame_.empty()) return part;
-  return std::max(part, (b.tip_machine_mm - a.tip_machine_mm).norm() + 0.5 * head_accel + head_turns * reach_mm_);
+  return std::max(part, (b.tip_machine_mm - a.tip_machine_mm).norm() + 0.5 * head_accel + head_turns * a.reach_mm);
 }
 
 double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {

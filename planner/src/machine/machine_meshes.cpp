@@ -69,6 +69,24 @@ TriangleMesh make_head_mesh(const ConeCylinderHead& head) {
                          head.segments);
 }
 
+TriangleMesh make_carriage_mesh(const std::vector<CarriageNozzle>& nozzles) {
+  TriangleMesh out;
+  for (const CarriageNozzle& n : nozzles) {
+    const TriangleMesh shell = make_head_mesh(n.shape);
+    const auto first = static_cast<std::uint32_t>(out.vertices.size());
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(deg_to_rad(n.turn_deg), Vec3::UnitZ()).toRotationMatrix();
+    for (const Eigen::Vector3f& v : shell.vertices) out.vertices.push_back((n.tip_mm + turn * v.cast<double>()).cast<float>());
+    for (const auto& t : shell.triangles) out.triangles.push_back({first + t[0], first + t[1], first + t[2]});
+  }
+  return out;
+}
+
+TriangleMesh make_reference_carriage_mesh() {
+  // The nozzles' cylinders touch at x = 20: the support nozzle's rings are turned by half a segment.
+  const ConeCylinderHead nozzle;
+  return make_carriage_mesh({{nozzle, Vec3::Zero(), 0.0}, {nozzle, Vec3(40.0, 0.0, 0.0), 180.0 / nozzle.segments}});
+}
+
 TriangleMesh make_platform_mesh(const SteppedPlatform& p) {
   if (!(p.top_radius_mm > 0.0 && p.flange_radius_mm > p.top_radius_mm && p.top_z_mm > p.flange_top_z_mm &&
         p.flange_top_z_mm > p.bottom_z_mm))
@@ -84,7 +102,8 @@ TriangleMesh make_platform_mesh(const SteppedPlatform& p) {
 }
 
 std::vector<ShippedMesh> shipped_machine_meshes() {
-  // Heads: tip at the carriage origin, body up past the head axes' pivot where there is one.
+  // Heads: tip at the carriage origin, body up past the head axes' pivot where there is one; the
+  // reference machine's carriage holds its two nozzles.
   // Platforms: the surface at the profile's platform.top_z_mm, in the machine frame.
   struct Machine {
     const char* name;
@@ -100,7 +119,7 @@ std::vector<ShippedMesh> shipped_machine_meshes() {
       {"tcp_trunnion_ac", {20.0, 20.0, 40.0, 48}, {75.0, 49.5, 95.0, 40.0, 30.0, 96}},
   };
   std::vector<ShippedMesh> out;
-  out.push_back({"reference_head.obj", make_head_mesh({})});
+  out.push_back({"reference_head.obj", make_reference_carriage_mesh()});
   out.push_back({"reference_platform.obj", make_platform_mesh({})});
   for (const Machine& m : machines) {
     out.push_back({std::string(m.name) + "_head.obj", make_head_mesh(m.head)});

@@ -484,12 +484,13 @@ void read_tools(const Field& root, MachineProfile& m) {
   const auto tools = root["tools"].elements(1, SIZE_MAX, "tools");
   std::set<std::string> names;
   for (const Field& t : tools) {
-    t.only_keys({"name", "offset_mm"});
+    t.only_keys({"name", "offset_mm", "idle_lift_mm"});
     Tool tool;
     tool.name = t["name"].string();
     if (!names.insert(tool.name).second)
       t["name"].fail("duplicate tool name \"" + tool.name + "\"; give each tool its own name");
     tool.offset_mm = t["offset_mm"].vec3();
+    tool.idle_lift_mm = t["idle_lift_mm"].number_or(0.0, Bound::non_negative);
     m.tools.push_back(std::move(tool));
   }
   const int last = static_cast<int>(m.tools.size()) - 1;

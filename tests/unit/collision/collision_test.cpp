@@ -64,7 +64,7 @@ struct Scene {
       for (Toolpath& p : l.toolpaths)
         for (Waypoint& w : p.waypoints) w.thickness_mm = 0.4;
     profile.tip_clearance_mm = 1.0;
-    collision = std::make_unique<CollisionModel>(profile, make_head_mesh({}), make_platform_mesh({}), model.job);
+    collision = std::make_unique<CollisionModel>(profile, make_reference_carriage_mesh(), make_platform_mesh({}), model.job);
   }
   std::vector<const Waypoint*> waypoints() const {
     std::vector<const Waypoint*> out;
@@ -124,9 +124,9 @@ TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
   for (std::size_t mi = 0; mi < machines.size(); ++mi) {
     MachineProfile& profile = machines[mi];
     profile.tip_clearance_mm = 1.0;
-    const CollisionModel model(profile, make_head_mesh({}), make_platform_mesh({}), sample.job);
+    const CollisionModel model(profile, make_reference_carriage_mesh(), make_platform_mesh({}), sample.job);
     // With a part fixed in the machine frame the bound covers the head's motion there too.
-    const CollisionModel framed(profile, CollisionMeshes{make_head_mesh({}), make_platform_mesh({}), {}, {make_platform_mesh({})}},
+    const CollisionModel framed(profile, CollisionMeshes{make_reference_carriage_mesh(), make_platform_mesh({}), {}, {make_platform_mesh({})}},
                                 sample.job);
     double tightest = 0.0;
     for (int i = 0; i < 40; ++i) {
@@ -199,7 +199,7 @@ TEST(CollisionSweep, BisectionLeavesCoverTheMoveAtTheInflationsSpacing) {
 TEST(CollisionCheckers, AModelGrownLayerByLayerAnswersAsTheWholeOne) {
   // The G-code input grows its model and the checker's scenes one unit at a time.
   const Scene s;
-  CollisionModel grown(s.profile, make_head_mesh({}), make_platform_mesh({}), PrintJob{});
+  CollisionModel grown(s.profile, make_reference_carriage_mesh(), make_platform_mesh({}), PrintJob{});
   FastCollisionChecker grown_fast(grown);
   const FastCollisionChecker whole_fast(*s.collision);
   std::mt19937_64 rng(99);

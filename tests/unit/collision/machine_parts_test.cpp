@@ -92,7 +92,7 @@ TEST(MachineParts, TheHeadMissesPartsOnTheTableAndInTheFrame) {
   q.linear_mm = chain.linear_for(w.position_mm, q.rotary_rad, Vec3::Zero());
   const CandidatePose pose{&w, q, 0};
 
-  CollisionMeshes plain{make_head_mesh({}), make_platform_mesh({}), {}, {}};
+  CollisionMeshes plain{make_reference_carriage_mesh(), make_platform_mesh({}), {}, {}};
   const CollisionModel without(profile, plain, model.job);
   ASSERT_TRUE(ExactCollisionChecker(without).is_valid(pose));
   ASSERT_TRUE(FastCollisionChecker(without).is_valid(pose));

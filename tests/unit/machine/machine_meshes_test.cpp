@@ -169,7 +169,7 @@ TEST(MachineMeshes, RejectsBadOutlines) {
 // The shipped OBJ files are this generator's output with the default parameters.
 TEST(MachineMeshes, ShippedReferenceMeshesMatchTheGenerator) {
   const std::filesystem::path dir = std::filesystem::path(MAAM_SOURCE_DIR) / "machine_profiles" / "meshes";
-  const maam::TriangleMesh head = maam::make_head_mesh({});
+  const maam::TriangleMesh head = maam::make_reference_carriage_mesh();
   const maam::TriangleMesh platform = maam::make_platform_mesh({});
   EXPECT_EQ(count_lines_starting(dir / "reference_head.obj", "v "), head.vertices.size());
   EXPECT_EQ(count_lines_starting(dir / "reference_head.obj", "f "), head.triangles.size());

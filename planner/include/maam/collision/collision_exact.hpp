@@ -22,9 +22,9 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
                         double stop_above_mm = std::numeric_limits<double>::infinity()) const override;
   bool check_motion(const CandidatePose& from, const CandidatePose& to) const override;
 
-  //! The head at `q` against obstacles of order <= limit.
+  //! The carriage's parts at `q` against obstacles of order <= limit.
   bool pose_free(const AxisConfig& q, int tool, std::size_t order_limit) const;
-  //! The head inflated by the model's inflation level `level`.
+  //! The parts inflated by the model's inflation level `level`.
   bool inflated_pose_free(const AxisConfig& q, int tool, std::size_t order_limit, std::size_t level) const;
 
  private:
@@ -32,11 +32,12 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
     std::vector<const Bead*> beads;
     std::vector<const std::array<Vec3, 3>*> triangles;
   };
-  //! Beads of order <= limit whose box meets the head's box at that placement, and every
-  //! platform triangle.
+  //! Beads of order <= limit and platform triangles whose box meets the head's box at that
+  //! placement.
   Obstacles near(const HeadShape& head, const Eigen::Isometry3d& head_to_part, std::size_t order_limit) const;
 
-  bool free_with(const HeadShape& head, const AxisConfig& q, int tool, std::size_t order_limit) const;
+  //! Every part free at `q`.
+  bool free_with(const std::vector<HeadShape>& parts, const AxisConfig& q, int tool, std::size_t order_limit) const;
 
   const CollisionModel& model_;
   double cell_mm_ = 4.0;

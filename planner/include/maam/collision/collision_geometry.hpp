@@ -28,7 +28,7 @@ ConvexPolytope convex_hull(const std::vector<Vec3>& points);
 //! The head's collision shape in its own frame (tip at the origin, nozzle axis +z).
 struct HeadShape {
   ConvexPolytope hull;                    //!< hull of the head mesh with z < clearance cut away
-  Vec3 centre_mm = Vec3::Zero();          //!< centre of the bounding sphere (on or near the axis)
+  Vec3 centre_mm = Vec3::Zero();          //!< centre of the bounding sphere (on or near the part's axis)
   double bounding_radius_mm = 0.0;        //!< every hull point lies within this of centre_mm
   Vec3 core_mm = Vec3::Zero();            //!< an interior point
   double inradius_mm = 0.0;               //!< the ball of this radius about core_mm lies inside
@@ -38,6 +38,9 @@ struct HeadShape {
 //! Builds the shape; `clearance_mm` of nozzle length above the tip may touch material.
 //! Throws std::invalid_argument when the mesh is flat or lies wholly inside the clearance.
 HeadShape make_head_shape(const TriangleMesh& head_mesh, double clearance_mm);
+//! The same from the points of a head part in the tip frame, its own axis vertical through
+//! `axis_xy` (the bounding sphere's centre and the core are sought on it).
+HeadShape make_head_shape(const std::vector<Vec3>& points, double clearance_mm, const Eigen::Vector2d& axis_xy);
 
 //! The shape scaled about its core by 1 + inflate / inradius: it contains every point within
 //! `inflate_mm` of the original (for a convex body holding a ball of radius rho about the core,

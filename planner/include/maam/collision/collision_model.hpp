@@ -28,6 +28,9 @@ struct CollisionSettings {
   //! The adaptive sweep halves a colliding interval down to this inflation before it calls the
   //! move colliding: a sweep passing within this of material counts as a collision [mm].
   double min_sweep_inflation_mm = 0.0125;
+  //! False: only the printing nozzle is checked, the rest of the carriage ignored (the nozzle
+  //! that is not printing among it). For measuring what checking the whole carriage changes.
+  bool whole_carriage = true;
 };
 
 //! The counters the report carries.
@@ -62,7 +65,8 @@ CollisionMeshes load_collision_meshes(const MachineProfile& profile);
 
 class CollisionModel {
  public:
-  //! `head_mesh`: tip at the origin, nozzle axis +z. `platform_mesh`: machine frame, zero pose.
+  //! `head_mesh`: the carriage with every tool's nozzle (carriage_parts). `platform_mesh`: machine
+  //! frame, zero pose.
   CollisionModel(const MachineProfile& profile, const TriangleMesh& head_mesh, const TriangleMesh& platform_mesh,
                  const PrintJob& job, const CollisionSettings& settings = {});
   //! With the profile's further machine parts too.
@@ -74,12 +78,19 @@ class CollisionModel {
   //! with add_layers().
   void append_layer(const Layer& layer);
 
-  const HeadShape& head() const { return head_; }
+  //! The carriage's convex parts while `tool` prints, in its tip frame: [0] is the tool's own
+  //! nozzle (cut at the tip clearance), then the rest of the carriage, idle nozzles raised.
+  const std::vector<HeadShape>& head_parts(int tool) const { return tools_[std::size_t(tool)].parts; }
+  //! Those parts inflated by inflation_levels()[level].
+  const std::vector<HeadShape>& inflated_parts(int tool, std::size_t level) const {
+    return tools_[std::size_t(tool)].inflated[level];
+  }
+  std::size_t tool_count() const { return tools_.size(); }
+  //! Tool 0's nozzle, and the same inflated by the coarsest sweep inflation.
+  const HeadShape& head() const { return tools_.front().parts.front(); }
   const HeadShape& swept_head() const { return swept_; }
   //! Inflation levels of the adaptive sweep: sweep_inflation_mm halved down to the minimum.
   const std::vector<double>& inflation_levels() const { return levels_; }
-  //! The head inflated by inflation_levels()[level].
-  const HeadShape& inflated_head(std::size_t level) const { return inflated_[level]; }
   //! The finest level whose inflation covers `inflation_mm`; none when it exceeds the coarsest.
   std::optional<std::size_t> level_for(double inflation_mm) const;
   const std::vector<Bead>& beads() const { return beads_; }  //!< sorted by order
@@ -125,11 +136,14 @@ class CollisionModel {
   const MachineProfile& profile_;
   KinematicChain chain_;
   CollisionSettings settings_;
-  HeadShape head_;
+  struct ToolHead {
+    std::vector<HeadShape> parts;
+    std::vector<std::vector<HeadShape>> inflated;  //!< per level, per part
+    double reach_mm = 0.0;                         //!< farthest point of the swept parts from the tip
+  };
+  std::vector<ToolHead> tools_;
   HeadShape swept_;
-  double reach_mm_ = 0.0;  //!< farthest swept-head point from the tip
   std::vector<double> levels_;
-  std::vector<HeadShape> inflated_;
   std::vector<Bead> beads_;
   std::vector<std::array<Vec3, 3>> platform_;
   std::vector<std::array<Vec3, 3>> frame_;
@@ -143,6 +157,7 @@ class CollisionModel {
   //! from that axis, measured in the frame that axis turns about.
   struct SweepEnd {
     AxisConfig q;
+    double reach_mm = 0.0;  //!< the tool's carriage reach
     Vec3 tip_part_mm = Vec3::Zero();
     Vec3 tip_machine_mm = Vec3::Zero();
     std::array<double, 2> axis_distance_mm{0.0, 0.0};

@@ -32,6 +32,20 @@ struct ConeCylinderHead {
 };
 TriangleMesh make_head_mesh(const ConeCylinderHead& head);
 
+//! One nozzle of a carriage: its shape, where its tip is in the carriage frame, and how far its
+//! rings are turned about its axis (nozzles that touch must not share a vertex, or they are one
+//! shell) [deg].
+struct CarriageNozzle {
+  ConeCylinderHead shape;
+  Vec3 tip_mm = Vec3::Zero();
+  double turn_deg = 0.0;
+};
+//! A carriage mesh: one closed shell per nozzle, in the carriage frame.
+TriangleMesh make_carriage_mesh(const std::vector<CarriageNozzle>& nozzles);
+//! The reference machine's carriage: the model nozzle at the origin and the support nozzle at
+//! (40, 0, 0), each the default ConeCylinderHead.
+TriangleMesh make_reference_carriage_mesh();
+
 //! Round platform in the machine frame at the zero pose: a top disc of `top_radius_mm` with its
 //! surface at `top_z_mm`, standing on a wider flange of `flange_radius_mm` whose top is at
 //! `flange_top_z_mm` and bottom at `bottom_z_mm`.

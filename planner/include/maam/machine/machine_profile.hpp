@@ -32,6 +32,9 @@ const char* to_string(Controller c);
 struct Tool {
   std::string name;
   Vec3 offset_mm = Vec3::Zero();          //!< tip position in the carriage frame at the zero pose
+  //! How far this tool's nozzle stands raised along the nozzle axis while another tool prints
+  //! (a lifting or swivelling nozzle); 0 for nozzles fixed in the carriage [mm].
+  double idle_lift_mm = 0.0;
 };
 
 struct TravelSettings {
