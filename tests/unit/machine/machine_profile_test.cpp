@@ -347,6 +347,8 @@ const BrokenProfile kBroken[] = {
      {"/tools: expected at least 1 tools, got 0"}},
     {"DuplicateToolName", [] { return mutated([](json& j) { j["tools"][1]["name"] = "model"; }); },
      {"/tools/1/name: duplicate tool name"}},
+    {"NegativeIdleLift", [] { return mutated([](json& j) { j["tools"][1]["idle_lift_mm"] = -5; }); },
+     {"/tools/1/idle_lift_mm: must not be negative"}},
     {"KinematicsNotObject", [] { return mutated([](json& j) { j["kinematics"] = "III B/C"; }); },
      {"/kinematics: expected an object, got a string"}},
     {"SingularAngleTooLarge", [] { return mutated([](json& j) { j["planner"]["singular_angle_deg"] = 95; }); },
