@@ -41,9 +41,12 @@ bool is_loopback(std::string address) {
 
 int main(int argc, char** argv) {
   // gRPC serves calls on many threads; glibc gives each its own arena, and every arena keeps the
-  // freed blocks of the slices its thread planned. Two arenas keep the resident memory of a
-  // long-running plugin flat (1,000 slices: +4 % over the first 10, against +16 % with the default).
-  mallopt(M_ARENA_MAX, 2);
+  // freed blocks of the slices its thread planned. One arena keeps the resident memory of a
+  // long-running plugin flat: over 1,000 slices +2.3 to +2.7 %. With two, the second arena's growth
+  // came after the 10th slice in some runs and not in others (up to +12 %); with glibc's default,
+  // +16 %. Planning through the plugin was no slower with one (bunnyHead per layer 11.4-11.6 s,
+  // against 11.7-12.4 s with two).
+  mallopt(M_ARENA_MAX, 1);
   CLI::App app{"maam-plugin: the CuraEngine plugin server (postprocess slot 101) and maam's multiaxis slot."};
   std::string address = "127.0.0.1";
   int port = 0;
