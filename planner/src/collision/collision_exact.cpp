@@ -31,7 +31,10 @@ ExactCollisionChecker::ExactCollisionChecker(const CollisionModel& model) : mode
         for (std::int64_t z = a[2]; z <= b[2]; ++z) cells_[key(x, y, z)].push_back(std::uint32_t(i));
   }
   seen_.assign(beads.size(), 0);
-  for (const auto& t : model.platform()) platform_.push_back(&t);
+  for (const auto& t : model.platform()) {
+    platform_.push_back(&t);
+    platform_boxes_.push_back({t[0].cwiseMin(t[1]).cwiseMin(t[2]), t[0].cwiseMax(t[1]).cwiseMax(t[2])});
+  }
   for (const auto& t : model.frame_parts()) frame_.push_back(&t);
 }
 
@@ -44,9 +47,9 @@ ExactCollisionChecker::Obstacles ExactCollisionChecker::near(const HeadShape& he
     const Vec3 p = head_to_part * v;
     lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   }
-  for (const auto* t : platform_) {
-    const Vec3 tlo = (*t)[0].cwiseMin((*t)[1]).cwiseMin((*t)[2]), thi = (*t)[0].cwiseMax((*t)[1]).cwiseMax((*t)[2]);
-    if ((tlo.array() <= hi.array()).all() && (thi.array() >= lo.array()).all()) o.triangles.push_back(t);
+  for (std::size_t i = 0; i < platform_.size(); ++i) {
+    const auto& [tlo, thi] = platform_boxes_[i];
+    if ((tlo.array() <= hi.array()).all() && (thi.array() >= lo.array()).all()) o.triangles.push_back(platform_[i]);
   }
   if (++query_ == 0) std::fill(seen_.begin(), seen_.end(), 0), query_ = 1;
   const auto& beads = model_.beads();

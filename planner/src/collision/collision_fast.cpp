@@ -14,6 +14,7 @@
 #include <deque>
 #include <limits>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -625,10 +626,12 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  //! The parts of shape `shape_id` at q against obstacles of order <= limit.
-  bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t shape_id) const {
+  //! These parts at q against obstacles of order <= limit (all of a shape for a pose, one when a
+  //! sweep is cut part by part). A colliding part decides the pose; a free pose counts the
+  //! costliest test a part needed.
+  bool pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit,
+                 std::span<const Part> ps) const {
     ++stats.pose_checks;
-    const std::vector<Part>& ps = parts_of(tool, shape_id);
     if (frame_mesh) {
       const Eigen::Isometry3d to_machine = model.head_to_machine(q, tool);
       for (const Part& p : ps)
@@ -637,7 +640,6 @@ struct FastCollisionChecker::Impl {
     activate(limit);
     const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
-    // A colliding part decides the pose; a free pose counts the costliest test a part needed.
     Decided free = Decided::free_early;
     for (const Part& p : ps) {
       const Decided d = part_decided(stats, p, to_part, to_head, limit);
@@ -646,19 +648,6 @@ struct FastCollisionChecker::Impl {
     }
     count(stats, free);
     return true;
-  }
-
-  //! Part k of shape `shape_id` alone at q (a sweep is cut part by part).
-  bool part_pose_free(CollisionStats& stats, const AxisConfig& q, int tool, std::size_t limit, std::size_t shape_id,
-                      std::size_t k) const {
-    ++stats.pose_checks;
-    const Part& p = parts_of(tool, shape_id)[k];
-    if (frame_mesh && !frame_free(stats, model.head_to_machine(q, tool), p)) return false;
-    activate(limit);
-    const Eigen::Isometry3d to_part = model.head_to_part(q, tool);
-    const Decided d = part_decided(stats, p, to_part, to_part.inverse(Eigen::Isometry), limit);
-    count(stats, d);
-    return d < Decided::colliding_by_planes;
   }
 
   //! What decided a part, in the order of the tests' cost; free ones before colliding ones.
@@ -735,7 +724,7 @@ FastCollisionChecker::~FastCollisionChecker() = default;
 const CollisionStats& FastCollisionChecker::stats() const { return stats_; }
 
 bool FastCollisionChecker::is_valid(const CandidatePose& pose) const {
-  return impl_->pose_free(stats_, pose.axes, pose.tool, pose.waypoint->id, Impl::kHead);
+  return impl_->pose_free(stats_, pose.axes, pose.tool, pose.waypoint->id, impl_->parts_of(pose.tool, Impl::kHead));
 }
 
 double FastCollisionChecker::penetration_mm(const CandidatePose& pose, double stop_above_mm) const {
@@ -803,7 +792,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
       return CollisionModel::Interval::unknown;
     };
     const auto leaf_free = [&](const AxisConfig& q, std::size_t level) {
-      return m.part_pose_free(stats_, q, to.tool, limit, Impl::inflated(level), k);
+      return m.pose_free(stats_, q, to.tool, limit, std::span(&m.parts_of(to.tool, Impl::inflated(level))[k], 1));
     };
     if (!model.sweep_free(from.axes, to.axes, to.tool, interval_test, leaf_free)) return false;
     if (whole) free_whole = false;  // the move was cut into leaves from the start

@@ -48,7 +48,6 @@ CollisionModel::CollisionModel(const MachineProfile& profile, const TriangleMesh
     for (const HeadShape& part : t.inflated.front())
       for (const Vec3& v : part.hull.vertices) t.reach_mm = std::max(t.reach_mm, v.norm());
   }
-  swept_ = tools_.front().inflated.front().front();
   // A head point reaches the part frame through the head-side rotations (the last listed first),
   // the linear axes, then the table-side ones (the first listed, nearest the base, first).
   std::size_t placed = 0;

@@ -44,6 +44,7 @@ class ExactCollisionChecker : public ValidityChecker, public MotionValidator {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;  //!< bead indices, in print order
   std::vector<std::array<Vec3, 2>> boxes_;  //!< per bead: lower and upper corner
   std::vector<const std::array<Vec3, 3>*> platform_, frame_;
+  std::vector<std::array<Vec3, 2>> platform_boxes_;  //!< per platform triangle: lower and upper corner
   mutable std::vector<std::uint32_t> seen_;  //!< per bead: the query that last took it
   mutable std::uint32_t query_ = 0;
 };

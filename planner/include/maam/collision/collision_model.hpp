@@ -88,7 +88,7 @@ class CollisionModel {
   std::size_t tool_count() const { return tools_.size(); }
   //! Tool 0's nozzle, and the same inflated by the coarsest sweep inflation.
   const HeadShape& head() const { return tools_.front().parts.front(); }
-  const HeadShape& swept_head() const { return swept_; }
+  const HeadShape& swept_head() const { return tools_.front().inflated.front().front(); }
   //! Inflation levels of the adaptive sweep: sweep_inflation_mm halved down to the minimum.
   const std::vector<double>& inflation_levels() const { return levels_; }
   //! The finest level whose inflation covers `inflation_mm`; none when it exceeds the coarsest.
@@ -142,7 +142,6 @@ class CollisionModel {
     double reach_mm = 0.0;                         //!< farthest point of the swept parts from the tip
   };
   std::vector<ToolHead> tools_;
-  HeadShape swept_;
   std::vector<double> levels_;
   std::vector<Bead> beads_;
   std::vector<std::array<Vec3, 3>> platform_;
