@@ -794,7 +794,7 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     const auto leaf_free = [&](const AxisConfig& q, std::size_t level) {
       return m.pose_free(stats_, q, to.tool, limit, std::span(&m.parts_of(to.tool, Impl::inflated(level))[k], 1));
     };
-    if (!model.sweep_free(from.axes, to.axes, to.tool, interval_test, leaf_free)) return false;
+    if (!model.sweep_free(from.axes, to.axes, to.tool, interval_test, leaf_free, k)) return false;
     if (whole) free_whole = false;  // the move was cut into leaves from the start
   }
   if (free_whole) ++stats_.edges_free_early;

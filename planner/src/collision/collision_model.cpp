@@ -158,10 +158,15 @@ AxisConfig midpoint(const AxisConfig& a, const AxisConfig& b) {
 
 }  // namespace
 
-CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool) const {
+double CollisionModel::reach_mm(int tool, std::optional<std::size_t> part) const {
+  const ToolHead& t = tools_[std::size_t(tool)];
+  return part ? t.inflated.front()[*part].reach_mm : t.reach_mm;
+}
+
+CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool, double reach_mm) const {
   SweepEnd e;
   e.q = q;
-  e.reach_mm = tools_[std::size_t(tool)].reach_mm;
+  e.reach_mm = reach_mm;
   const Vec3 tip = profile_.tools[std::size_t(tool)].offset_mm;  // carriage frame
   const Eigen::Isometry3d to_machine = chain_.head_to_machine(q);
   const Vec3 machine = to_machine * tip;
@@ -214,16 +219,20 @@ double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const
   return std::max(part, (b.tip_machine_mm - a.tip_machine_mm).norm() + 0.5 * head_accel + head_turns * a.reach_mm);
 }
 
-double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool) const {
-  return bound_between(sweep_end(from, tool), sweep_end(unwrap_to(from, to_in), tool));
+double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool,
+                                       std::optional<std::size_t> part) const {
+  const double reach = reach_mm(tool, part);
+  return bound_between(sweep_end(from, tool, reach), sweep_end(unwrap_to(from, to_in), tool, reach));
 }
 
 bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in, int tool,
-                                const IntervalTest& interval_test, const LeafTest& leaf_free) const {
+                                const IntervalTest& interval_test, const LeafTest& leaf_free,
+                                std::optional<std::size_t> part) const {
   struct Part {
     SweepEnd a, b;
   };
-  const SweepEnd a = sweep_end(from, tool), b = sweep_end(unwrap_to(from, to_in), tool);
+  const double reach = reach_mm(tool, part);
+  const SweepEnd a = sweep_end(from, tool, reach), b = sweep_end(unwrap_to(from, to_in), tool, reach);
   const double whole = bound_between(a, b);
   if (std::ceil(whole / (2.0 * settings_.sweep_inflation_mm)) > double(settings_.max_substeps)) return false;
   // Refining colliding leaves may take a few times the leaves the coarse level asks for.
@@ -237,7 +246,7 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
     if (++leaves > budget) return false;
     if (leaf_free(mid, k)) return true;
     if (k + 1 == levels_.size()) return false;  // within the finest inflation of material
-    const SweepEnd m = sweep_end(mid, tool);
+    const SweepEnd m = sweep_end(mid, tool, reach);
     return self(self, p, m, bound_between(p, m)) && self(self, m, q, bound_between(m, q));
   };
   std::vector<Part> level{{a, b}}, next;
@@ -257,7 +266,7 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
         if (found == Interval::free) continue;
         if (found == Interval::colliding) return false;
       }
-      const SweepEnd m = sweep_end(mid, tool);
+      const SweepEnd m = sweep_end(mid, tool, reach);
       next.push_back({p.a, m});
       next.push_back({m, p.b});
     }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <optional>
 #include <random>
 
 #include "maam/collision/collision_exact.hpp"
@@ -93,10 +94,11 @@ std::size_t case_count(std::size_t fallback) {
   return fallback;
 }
 
-//! Twice the farthest a swept-head vertex gets from its place at the middle pose along the move
-//! from a to b (unwrapped), from dense sampling: what motion_bound_mm must not be below.
+//! Twice the farthest a vertex of the tool's swept carriage (or of its part `part`) gets from its
+//! place at the middle pose along the move from a to b (unwrapped), from dense sampling: what
+//! motion_bound_mm must not be below.
 double sampled_reach(const CollisionModel& m, const AxisConfig& a, const AxisConfig& b, int tool,
-                     bool machine_frame = false) {
+                     bool machine_frame = false, std::optional<std::size_t> part = std::nullopt) {
   const int n = 200;
   auto at = [&](double t) {
     AxisConfig q;
@@ -108,7 +110,10 @@ double sampled_reach(const CollisionModel& m, const AxisConfig& a, const AxisCon
   double farthest = 0.0;
   for (int k = 0; k <= n; ++k) {
     const Eigen::Isometry3d cur = at(double(k) / n);
-    for (const Vec3& v : m.swept_head().hull.vertices) farthest = std::max(farthest, (cur * v - mid * v).norm());
+    const auto& parts = m.inflated_parts(tool, 0);
+    for (std::size_t p = 0; p < parts.size(); ++p)
+      if (!part || p == *part)
+        for (const Vec3& v : parts[p].hull.vertices) farthest = std::max(farthest, (cur * v - mid * v).norm());
   }
   return 2.0 * farthest;
 }
@@ -155,6 +160,15 @@ TEST(CollisionSweep, MotionBoundHoldsOnDenselySampledMovesAndTheirParts) {
       }
       EXPECT_LE(sampled_reach(model, p0, p1, tool), model.motion_bound_mm(p0, p1, tool) * (1.0 + 1e-6))
           << "machine " << mi << " part of move " << i;
+      // Each carriage part alone, by its own reach: the printing nozzle's bound is the tighter one
+      // whenever the move turns.
+      for (std::size_t p = 0; p < model.head_parts(tool).size(); ++p) {
+        const double own = model.motion_bound_mm(a, b, tool, p);
+        EXPECT_LE(sampled_reach(model, a, bb, tool, false, p), own * (1.0 + 1e-6))
+            << "machine " << mi << " move " << i << ", carriage part " << p;
+        EXPECT_LE(own, whole * (1.0 + 1e-12)) << "machine " << mi << " move " << i << ", carriage part " << p;
+      }
+      EXPECT_LT(model.motion_bound_mm(a, b, tool, 0), whole) << "machine " << mi << " move " << i;
     }
     EXPECT_GT(tightest, 0.2) << "machine " << mi << ": the bound is far looser than the motion";
   }

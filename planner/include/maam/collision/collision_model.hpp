@@ -110,8 +110,10 @@ class CollisionModel {
   //! Bound D on how far the (swept) head moves relative to the part, and relative to the machine
   //! frame when parts are fixed there, along the straight machine move from `from` to `to`
   //! (continuous axes take the shorter way) [mm]: at every pose of the move each head point is
-  //! within D / 2 of its place at the middle pose.
-  double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool) const;
+  //! within D / 2 of its place at the middle pose. With `part`, the bound for that part of
+  //! head_parts(tool) alone: a nozzle near its tip moves far less than the idle one beside it.
+  double motion_bound_mm(const AxisConfig& from, const AxisConfig& to, int tool,
+                         std::optional<std::size_t> part = std::nullopt) const;
 
   //! The sweep of that move, cut by bisection. The poses of an interval with motion bound D lie
   //! within D / 2 of its middle pose. An interval with D / 2 within the coarsest inflation level
@@ -121,12 +123,13 @@ class CollisionModel {
   //! needs more than max_substeps leaves (or four times as many intervals). Intervals are visited
   //! level by level, so coarse probes come before fine leaves. `interval_test(mid, D)` may settle a
   //! longer interval whole: free when the head at every pose inside (within D / 2 of its place at
-  //! `mid`) is free; colliding when the head at some pose of the move collides.
+  //! `mid`) is free; colliding when the head at some pose of the move collides. With `part`, the
+  //! bounds are that part's alone, and the tests must test that part alone.
   enum class Interval { unknown, free, colliding };
   using IntervalTest = std::function<Interval(const AxisConfig& mid, double bound_mm)>;
   using LeafTest = std::function<bool(const AxisConfig& q, std::size_t level)>;
   bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool, const IntervalTest& interval_test,
-                  const LeafTest& leaf_free) const;
+                  const LeafTest& leaf_free, std::optional<std::size_t> part = std::nullopt) const;
   //! The leaf poses of that bisection (level by level). Empty when the move counts as colliding.
   std::vector<AxisConfig> substeps(const AxisConfig& from, const AxisConfig& to, int tool) const;
   //! `to` with continuous axes unwrapped next to `from`.
@@ -141,6 +144,8 @@ class CollisionModel {
     std::vector<std::vector<HeadShape>> inflated;  //!< per level, per part
     double reach_mm = 0.0;                         //!< farthest point of the swept parts from the tip
   };
+  //! The farthest a point of the swept part (all of them without one) gets from the tool's tip.
+  double reach_mm(int tool, std::optional<std::size_t> part) const;
   std::vector<ToolHead> tools_;
   std::vector<double> levels_;
   std::vector<Bead> beads_;
@@ -156,12 +161,12 @@ class CollisionModel {
   //! from that axis, measured in the frame that axis turns about.
   struct SweepEnd {
     AxisConfig q;
-    double reach_mm = 0.0;  //!< the tool's carriage reach
+    double reach_mm = 0.0;  //!< of the swept parts, from the tip
     Vec3 tip_part_mm = Vec3::Zero();
     Vec3 tip_machine_mm = Vec3::Zero();
     std::array<double, 2> axis_distance_mm{0.0, 0.0};
   };
-  SweepEnd sweep_end(const AxisConfig& q, int tool) const;
+  SweepEnd sweep_end(const AxisConfig& q, int tool, double reach_mm) const;
   double bound_between(const SweepEnd& a, const SweepEnd& b) const;
   void add_table_mesh(const TriangleMesh& mesh);
   void add_layer(const Layer& layer);
