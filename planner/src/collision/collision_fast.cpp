@@ -163,10 +163,13 @@ struct FastCollisionChecker::Impl {
     Vec3 centre = Vec3::Zero();
     double radius = 0.0;
     Window* window = nullptr;             //!< set: collects every obstacle found, not just the first
-    //! Set: beads the head's face planes, pushed out by `grow`, separate from the head are passed over.
-    const ConvexPolytope* screen = nullptr;
+    //! Set: beads the part's face planes separate from it are passed over. In a sweep's query each
+    //! plane is pushed out by how far the part moves there: tip_grow, plus its points p moving by
+    //! turn |p| (turn_grow_mm).
+    const HeadShape* screen = nullptr;
     const Eigen::Isometry3d* to_head = nullptr;
-    double grow = 0.0;
+    double tip_grow = 0.0;
+    double turn = 0.0;
     bool found = false;                   //!< the answer
     bool near = false;                    //!< some obstacle's box came within the sphere
     //! Set (a pose's query, grow 0): a bead whose core point lies inside every face plane of the
@@ -383,10 +386,13 @@ struct FastCollisionChecker::Impl {
     PartFramePlanes& cache = *q.planes;
     if (cache.made_in[i] != cache.query) {
       // n . (T x) <= o in the head frame is (R^T n) . x <= o - n . t in the part frame.
-      const std::size_t j = std::size_t(q.screen->planes[i]);
-      const Vec3& n = q.screen->normals[j];
+      const ConvexPolytope& hull = q.screen->hull;
+      const std::size_t j = std::size_t(hull.planes[i]);
+      const Vec3& n = hull.normals[j];
       const Vec3 m = q.to_head->linear().transpose() * n;
-      cache.planes[i] = Eigen::Vector4d(m.x(), m.y(), m.z(), q.screen->offsets[j] - n.dot(q.to_head->translation()));
+      const double grow =
+          q.tip_grow > 0.0 || q.turn > 0.0 ? q.tip_grow + std::max(0.0, turn_grow_mm(*q.screen, i, q.turn)) : 0.0;
+      cache.planes[i] = Eigen::Vector4d(m.x(), m.y(), m.z(), hull.offsets[j] - n.dot(q.to_head->translation()) + grow);
       cache.made_in[i] = cache.query;
     }
     return cache.planes[i];
@@ -396,7 +402,7 @@ struct FastCollisionChecker::Impl {
   //! separated last (neighbouring obstacles mostly share it); that one is remembered.
   template <typename Separates>
   static bool a_plane_separates(Query& q, std::size_t tried, Separates separates) {
-    const std::size_t count = q.screen->planes.size();
+    const std::size_t count = q.screen->hull.planes.size();
     if (q.last_plane < count && separates(plane(q, q.last_plane))) return true;
     for (std::size_t i = 0; i < std::min(count, tried); ++i)
       if (i != q.last_plane && separates(plane(q, i))) {
@@ -406,16 +412,16 @@ struct FastCollisionChecker::Impl {
     return false;
   }
 
-  //! Whether one face plane of the screen, pushed out by the grow and the chunk's rounding, has
+  //! Whether one face plane of the screen, pushed out by the chunk's rounding, has
   //! the chunk's whole box beyond it: then it has each of its beads beyond it too. A chunk wholly
   //! inside the query's sphere tries every plane (each of its beads would); one across the
   //! sphere's edge, whose beads may lie outside and need no plane at all, only the last and the
   //! first few. A chunk left is settled bead by bead, which is exact, so this only saves work.
   static bool chunk_beyond_a_face(Query& q, const BeadChunk& c, bool inside) {
     constexpr std::size_t kTried = 16;
-    return a_plane_separates(q, inside ? q.screen->planes.size() : kTried, [&](const Eigen::Vector4d& p) {
+    return a_plane_separates(q, inside ? q.screen->hull.planes.size() : kTried, [&](const Eigen::Vector4d& p) {
       const Vec3 n = p.head<3>();
-      return n.dot(c.centre) - n.cwiseAbs().dot(c.half) > p.w() + c.rounding_mm + q.grow;
+      return n.dot(c.centre) - n.cwiseAbs().dot(c.half) > p.w() + c.rounding_mm;
     });
   }
 
@@ -427,25 +433,25 @@ struct FastCollisionChecker::Impl {
     // Per point, its largest plane distance so far: a, b, the middle, a -+ span, b -+ span.
     std::array<double, 7> deepest;
     deepest.fill(-std::numeric_limits<double>::infinity());
-    const bool separated = a_plane_separates(q, q.screen->planes.size(), [&](const Eigen::Vector4d& p) {
+    const bool separated = a_plane_separates(q, q.screen->hull.planes.size(), [&](const Eigen::Vector4d& p) {
       const Vec3 n = p.head<3>();
       const double da = n.dot(b.a_mm) - p.w(), db = n.dot(b.b_mm) - p.w(), ds = n.dot(b.span_mm);
       if (core_inside) {
         const std::array<double, 7> at{da, db, 0.5 * (da + db), da - ds, da + ds, db - ds, db + ds};
         for (std::size_t k = 0; k < at.size(); ++k) deepest[k] = std::max(deepest[k], at[k]);
       }
-      return std::min(da, db) - std::abs(ds) > b.rounding_mm + q.grow;
+      return std::min(da, db) - std::abs(ds) > b.rounding_mm;
     });
     if (!separated && core_inside)
       *core_inside = *std::min_element(deepest.begin(), deepest.end()) < -kInsideMarginMm;
     return separated;
   }
 
-  //! Whether one face plane of the screen, pushed out by the grow, has the whole triangle beyond it.
+  //! Whether one face plane of the screen has the whole triangle beyond it.
   static bool triangle_beyond_a_face(Query& q, const std::array<Vec3, 3>& t) {
-    return a_plane_separates(q, q.screen->planes.size(), [&](const Eigen::Vector4d& p) {
+    return a_plane_separates(q, q.screen->hull.planes.size(), [&](const Eigen::Vector4d& p) {
       const Vec3 n = p.head<3>();
-      const double o = p.w() + q.grow;
+      const double o = p.w();
       return n.dot(t[0]) > o && n.dot(t[1]) > o && n.dot(t[2]) > o;
     });
   }
@@ -513,7 +519,7 @@ struct FastCollisionChecker::Impl {
   bool run(CollisionStats& stats, Query& q) const {
     ++stats.point_queries;
     thread_local PartFramePlanes planes;
-    if (q.screen) planes.start(q.screen->planes.size());
+    if (q.screen) planes.start(q.screen->hull.planes.size());
     q.planes = &planes;
     RTCPointQuery pq;
     pq.x = float(q.centre.x()), pq.y = float(q.centre.y()), pq.z = float(q.centre.z());
@@ -526,19 +532,22 @@ struct FastCollisionChecker::Impl {
     return q.found;
   }
 
-  //! Whether the placed shape grown by `grow` is proven free of the obstacles of order <= limit:
-  //! nothing within its bounding sphere, or only beads one of its face planes separates. A
-  //! platform triangle in the sphere leaves it unproven.
-  bool grown_clear(CollisionStats& stats, const HeadShape& shape, const Eigen::Isometry3d& to_part, double grow,
-                   std::size_t limit) const {
+  //! Whether the part is proven free of the obstacles of order <= limit at every pose of an
+  //! interval whose middle pose places it by `to_part`: nothing within a sphere holding its
+  //! points as they move, or only obstacles one of its face planes separates, each plane pushed
+  //! out by how far the part's points on its side move (the cut above the tip moves little).
+  bool swept_clear(CollisionStats& stats, const HeadShape& shape, const Eigen::Isometry3d& to_part,
+                   const CollisionModel::MotionBound& bound, std::size_t limit) const {
     const Eigen::Isometry3d to_head = to_part.inverse(Eigen::Isometry);
+    const Sphere sphere = turned_sphere(shape, 0.5 * bound.tip_mm, 0.5 * bound.turns_rad);
     Query q{.self = this,
             .limit = limit,
-            .centre = to_part * shape.centre_mm,
-            .radius = shape.bounding_radius_mm + grow,
-            .screen = &shape.hull,
+            .centre = to_part * sphere.centre_mm,
+            .radius = sphere.radius_mm,
+            .screen = &shape,
             .to_head = &to_head,
-            .grow = grow};
+            .tip_grow = 0.5 * bound.tip_mm,
+            .turn = 0.5 * bound.turns_rad};
     return !run(stats, q);
   }
 
@@ -679,7 +688,7 @@ struct FastCollisionChecker::Impl {
                 .centre = to_part * shape.centre_mm,
                 .radius = shape.bounding_radius_mm,
                 .window = &w,
-                .screen = &shape.hull,
+                .screen = &shape,
                 .to_head = &to_head,
                 .prove_inside = true};
     run(stats, query);
@@ -772,18 +781,18 @@ bool FastCollisionChecker::check_motion(const CandidatePose& from, const Candida
     const HeadShape& shape = *part.shape;
     bool whole = true;
     // Every pose of an interval holds the part within half the bound of its place at the middle pose.
-    const auto interval_test = [&](const AxisConfig& mid, double bound) {
+    const auto interval_test = [&](const AxisConfig& mid, const CollisionModel::MotionBound& bound) {
       const Eigen::Isometry3d to_part = model.head_to_part(mid, to.tool);
       const bool first = whole;
       whole = false;
       // The machine-frame pose is needed only for parts fixed there.
       const bool frame_ok = !m.frame_mesh || m.frame_clear(model.head_to_machine(mid, to.tool) * shape.centre_mm,
-                                                           shape.bounding_radius_mm + 0.5 * bound);
-      if (frame_ok && m.grown_clear(stats_, shape, to_part, 0.5 * bound, limit)) return CollisionModel::Interval::free;
+                                                           shape.bounding_radius_mm + 0.5 * bound.mm);
+      if (frame_ok && m.swept_clear(stats_, shape, to_part, bound, limit)) return CollisionModel::Interval::free;
       if (first) free_whole = false;
       // The part itself at the middle pose of a long interval: a proven hit settles the edge before
       // its many fine leaves. Shorter intervals are split without one (failed probes cost more).
-      if (bound < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
+      if (bound.mm < kProbeLeaves * 2.0 * model.settings().sweep_inflation_mm) return CollisionModel::Interval::unknown;
       ++stats_.pose_checks;
       if (m.ray_proves_collision(stats_, shape, part.probe_rays, to_part, limit)) {
         ++stats_.decided_colliding_early;

@@ -47,8 +47,8 @@ double golden_minimum(F&& f, double stop) {
 
 //! Where a convex function takes its smallest value on [lo, hi] (ternary search).
 template <class F>
-double argmin_convex(F&& f, double lo, double hi) {
-  for (int i = 0; i < 200 && hi - lo > 1e-10; ++i) {
+double argmin_convex(F&& f, double lo, double hi, double tolerance = 1e-10) {
+  for (int i = 0; i < 200 && hi - lo > tolerance; ++i) {
     const double a = lo + (hi - lo) / 3.0, b = hi - (hi - lo) / 3.0;
     if (f(a) <= f(b)) hi = b; else lo = a;
   }
@@ -160,9 +160,37 @@ ConvexPolytope convex_hull(const std::vector<Vec3>& points) {
 
 namespace {
 
+//! The upper envelope over t >= 0 of the lines a + t b, a = n . v - o and b = |v| for the
+//! polytope's vertices v and its face j: by slope, each line kept only where it is the highest.
+std::vector<Eigen::Vector2d> turn_envelope(const ConvexPolytope& poly, std::size_t j) {
+  const Vec3& n = poly.normals[j];
+  std::vector<Eigen::Vector2d> lines;
+  lines.reserve(poly.vertices.size());
+  for (const Vec3& v : poly.vertices) lines.emplace_back(n.dot(v) - poly.offsets[j], v.norm());
+  std::sort(lines.begin(), lines.end(), [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+    return p.y() < q.y() || (p.y() == q.y() && p.x() > q.x());
+  });
+  std::vector<Eigen::Vector2d> hull;  // the envelope over all t, slopes increasing
+  for (const Eigen::Vector2d& l : lines) {
+    if (!hull.empty() && hull.back().y() == l.y()) continue;  // the same slope, lower
+    // The last line is not needed when the new one overtakes it where it overtook the one before.
+    while (hull.size() >= 2) {
+      const Eigen::Vector2d& p = hull[hull.size() - 2];
+      const Eigen::Vector2d& q = hull.back();
+      if ((q.x() - p.x()) * (l.y() - q.y()) <= (l.x() - q.x()) * (q.y() - p.y())) hull.pop_back();
+      else break;
+    }
+    hull.push_back(l);
+  }
+  // Lines that lead only at t < 0: the next one is higher already at t = 0.
+  std::size_t first = 0;
+  while (first + 1 < hull.size() && hull[first + 1].x() >= hull[first].x()) ++first;
+  return {hull.begin() + std::ptrdiff_t(first), hull.end()};
+}
+
 //! The bounding sphere's centre and the core are searched on the vertical line through `axis_xy`:
 //! the part's own axis (a nozzle standing beside the printing one has its own).
-void finish_shape(HeadShape& s, const Eigen::Vector2d& axis_xy) {
+void finish_shape(HeadShape& s, const Eigen::Vector2d& axis_xy, bool for_sweeps) {
   const auto& v = s.hull.vertices;
   const auto on_axis = [&](double z) { return Vec3(axis_xy.x(), axis_xy.y(), z); };
   double zmin = std::numeric_limits<double>::infinity(), zmax = -zmin;
@@ -187,6 +215,22 @@ void finish_shape(HeadShape& s, const Eigen::Vector2d& axis_xy) {
   s.core_mm = depth_at(on_axis(hc)) >= depth_at(centroid) ? on_axis(hc) : centroid;
   s.inradius_mm = depth_at(s.core_mm);
   if (!(s.inradius_mm > 0.0)) throw std::invalid_argument("head shape: the hull has no interior");
+  s.turn_envelope.clear();
+  s.turn_spheres.clear();
+  if (!for_sweeps) return;
+  for (const int j : s.hull.planes) s.turn_envelope.push_back(turn_envelope(s.hull, std::size_t(j)));
+  // Turns from 1e-3 rad up by 1.2 a step: a turn between two rungs costs at most a fifth of its
+  // reach on the sphere's radius.
+  for (double t = 0.0; t < 1.0; t = t > 0.0 ? 1.2 * t : 1e-3) {
+    const auto turned_radius_at = [&](double z) {
+      double r = 0.0;
+      for (const Vec3& p : v) r = std::max(r, (p - on_axis(z)).norm() + t * p.norm());
+      return r;
+    };
+    const double at = t > 0.0 ? argmin_convex(turned_radius_at, zmin, zmax, 1e-4) : h;
+    s.turn_spheres.push_back(
+        {t, on_axis(at), t > 0.0 ? turned_radius_at(at) * (1.0 + 1e-12) + 1e-9 : s.bounding_radius_mm});
+  }
 }
 
 }  // namespace
@@ -217,7 +261,7 @@ HeadShape make_head_shape(const std::vector<Vec3>& points, double clearance_mm, 
   } catch (const std::invalid_argument&) {
     throw std::invalid_argument("head mesh: nothing of it lies above the tip clearance");
   }
-  finish_shape(s, axis_xy);
+  finish_shape(s, axis_xy, true);
   return s;
 }
 
@@ -230,8 +274,25 @@ HeadShape inflate_head_shape(const HeadShape& shape, double inflate_mm) {
     const Vec3& n = s.hull.normals[j];
     s.hull.offsets[j] = n.dot(shape.core_mm) + scale * (shape.hull.offsets[j] - n.dot(shape.core_mm));
   }
-  finish_shape(s, shape.centre_mm.head<2>());
+  finish_shape(s, shape.centre_mm.head<2>(), false);
   return s;
+}
+
+double turn_grow_mm(const HeadShape& shape, std::size_t i, double turn_rad) {
+  if (shape.turn_envelope.empty()) return turn_rad * shape.reach_mm;  // an inflated shape: no table
+  double g = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& l : shape.turn_envelope[i]) g = std::max(g, l.x() + turn_rad * l.y());
+  return g;
+}
+
+Sphere turned_sphere(const HeadShape& shape, double tip_mm, double turn_rad) {
+  // The highest rung at or below the turn; the rest of the turn moves no point more than reach.
+  const auto& ladder = shape.turn_spheres;
+  if (ladder.empty()) return {shape.centre_mm, shape.bounding_radius_mm + tip_mm + turn_rad * shape.reach_mm};
+  auto rung = std::upper_bound(ladder.begin(), ladder.end(), std::max(turn_rad, 0.0),
+                               [](double t, const HeadShape::TurnSphere& s) { return t < s.turn_rad; });
+  const HeadShape::TurnSphere& s = *std::prev(rung);
+  return {s.centre_mm, s.radius_mm + tip_mm + std::max(0.0, turn_rad - s.turn_rad) * shape.reach_mm};
 }
 
 Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {

@@ -190,7 +190,7 @@ CollisionModel::SweepEnd CollisionModel::sweep_end(const AxisConfig& q, int tool
   return e;
 }
 
-double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const {
+CollisionModel::MotionBound CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const {
   // The head moves rigidly: a head point p (head frame, tip at the origin) is at tip(t) + R(t) p.
   // R turns by at most the summed rotary turns between any two poses of the move, so R(t) p stays
   // within turns * |p| / 2 of R(mid) p. The tip runs from one end's tip to the other's, off the
@@ -214,15 +214,19 @@ double CollisionModel::bound_between(const SweepEnd& a, const SweepEnd& b) const
     turns += w;
   }
   if (!linear_added) head_accel = accel, head_turns = turns;
-  const double part = (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel + turns * a.reach_mm;
-  if (frame_.empty()) return part;
-  return std::max(part, (b.tip_machine_mm - a.tip_machine_mm).norm() + 0.5 * head_accel + head_turns * a.reach_mm);
+  MotionBound bound;
+  bound.tip_mm = (b.tip_part_mm - a.tip_part_mm).norm() + 0.5 * accel;
+  bound.turns_rad = turns;
+  bound.mm = bound.tip_mm + turns * a.reach_mm;
+  if (!frame_.empty())
+    bound.mm = std::max(bound.mm, (b.tip_machine_mm - a.tip_machine_mm).norm() + 0.5 * head_accel + head_turns * a.reach_mm);
+  return bound;
 }
 
 double CollisionModel::motion_bound_mm(const AxisConfig& from, const AxisConfig& to_in, int tool,
                                        std::optional<std::size_t> part) const {
   const double reach = reach_mm(tool, part);
-  return bound_between(sweep_end(from, tool, reach), sweep_end(unwrap_to(from, to_in), tool, reach));
+  return bound_between(sweep_end(from, tool, reach), sweep_end(unwrap_to(from, to_in), tool, reach)).mm;
 }
 
 bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in, int tool,
@@ -233,7 +237,7 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
   };
   const double reach = reach_mm(tool, part);
   const SweepEnd a = sweep_end(from, tool, reach), b = sweep_end(unwrap_to(from, to_in), tool, reach);
-  const double whole = bound_between(a, b);
+  const double whole = bound_between(a, b).mm;
   if (std::ceil(whole / (2.0 * settings_.sweep_inflation_mm)) > double(settings_.max_substeps)) return false;
   // Refining colliding leaves may take a few times the leaves the coarse level asks for.
   const double budget = 4.0 * double(settings_.max_substeps);
@@ -247,7 +251,7 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
     if (leaf_free(mid, k)) return true;
     if (k + 1 == levels_.size()) return false;  // within the finest inflation of material
     const SweepEnd m = sweep_end(mid, tool, reach);
-    return self(self, p, m, bound_between(p, m)) && self(self, m, q, bound_between(m, q));
+    return self(self, p, m, bound_between(p, m).mm) && self(self, m, q, bound_between(m, q).mm);
   };
   std::vector<Part> level{{a, b}}, next;
   double intervals = 0.0;
@@ -255,14 +259,15 @@ bool CollisionModel::sweep_free(const AxisConfig& from, const AxisConfig& to_in,
     next.clear();
     for (const Part& p : level) {
       if (++intervals > budget) return false;
-      const double d = bound_between(p.a, p.b);
+      const MotionBound bound = bound_between(p.a, p.b);
+      const double d = bound.mm;
       const AxisConfig mid = midpoint(p.a.q, p.b.q);
       if (level_for(0.5 * d)) {
         if (!leaf(leaf, p.a, p.b, d)) return false;
         continue;
       }
       if (interval_test) {
-        const Interval found = interval_test(mid, d);
+        const Interval found = interval_test(mid, bound);
         if (found == Interval::free) continue;
         if (found == Interval::colliding) return false;
       }

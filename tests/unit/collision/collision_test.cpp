@@ -6,6 +6,7 @@
 #include <optional>
 #include <random>
 
+#include "maam/collision/carriage.hpp"
 #include "maam/collision/collision_exact.hpp"
 #include "maam/collision/collision_fast.hpp"
 #include "maam/collision/collision_model.hpp"
@@ -54,6 +55,50 @@ TEST(CollisionGeometry, HeadShapeIsCutAtTheClearanceAndBoundedBySphereAndInflati
     EXPECT_LE(signed_distance(big.hull, v + d), 1e-9);
   }
   EXPECT_THROW(make_head_shape(make_head_mesh({}), 40.0), std::invalid_argument);
+}
+
+TEST(CollisionGeometry, AMovingShapeStaysInsideItsTurnedSphereAndGrownFacePlanes) {
+  // The reference nozzle and the idle one beside it (whole, raised): every point p moved by up to
+  // tip + turn |p| stays in the turned sphere and behind each face plane pushed out by
+  // tip + turn_grow_mm; both are tighter than the whole reach would give.
+  const auto parts = carriage_parts(test::reference_machine(), make_reference_carriage_mesh());
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const HeadShape& shape : parts.front().parts) {
+    ASSERT_EQ(shape.turn_envelope.size(), shape.hull.planes.size());
+    const auto& v = shape.hull.vertices;
+    for (int i = 0; i < 60; ++i) {
+      const double tip = i % 3 == 0 ? 0.0 : 2.0 * u(rng), turn = i % 4 == 0 ? 0.0 : 0.3 * u(rng) * u(rng);
+      const Sphere sphere = turned_sphere(shape, tip, turn);
+      EXPECT_LE(sphere.radius_mm, shape.bounding_radius_mm + tip + turn * shape.reach_mm + 1e-9);
+      for (std::size_t k = 0; k < 40; ++k) {
+        // A point of the hull (a vertex, or between two), moved the whole way in a random direction.
+        const Vec3& a = v[rng() % v.size()];
+        const Vec3 p = a + u(rng) * (v[rng() % v.size()] - a);
+        const Vec3 dir = Vec3(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1).normalized();
+        const Vec3 moved = p + (tip + turn * p.norm()) * dir;
+        EXPECT_LE((moved - sphere.centre_mm).norm(), sphere.radius_mm * (1.0 + 1e-12)) << "turn " << turn;
+        for (std::size_t f = 0; f < shape.hull.planes.size(); ++f) {
+          const std::size_t j = std::size_t(shape.hull.planes[f]);
+          EXPECT_LE(shape.hull.normals[j].dot(moved) - shape.hull.offsets[j], tip + turn_grow_mm(shape, f, turn) + 1e-9);
+        }
+      }
+      // The envelope is the vertices' maximum, not more.
+      for (std::size_t f = 0; f < shape.hull.planes.size(); f += 7) {
+        const std::size_t j = std::size_t(shape.hull.planes[f]);
+        double brute = -1e300;
+        for (const Vec3& p : v) brute = std::max(brute, shape.hull.normals[j].dot(p) - shape.hull.offsets[j] + turn * p.norm());
+        EXPECT_NEAR(turn_grow_mm(shape, f, turn), brute, 1e-9);
+      }
+    }
+  }
+  // The printing nozzle's cut (its first, most downward plane) barely moves when it turns, and the
+  // sphere of a turning nozzle reaches less far below the tip than its grown bounding sphere.
+  const HeadShape& nozzle = parts.front().parts.front();
+  EXPECT_LT(turn_grow_mm(nozzle, 0, 0.1), 0.25 * 0.1 * nozzle.reach_mm);
+  const Sphere turned = turned_sphere(nozzle, 0.0, 0.1);
+  EXPECT_GT(turned.centre_mm.z() - turned.radius_mm,
+            nozzle.centre_mm.z() - nozzle.bounding_radius_mm - 0.1 * nozzle.reach_mm + 1.0);
 }
 
 struct Scene {

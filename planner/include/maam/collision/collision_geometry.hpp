@@ -33,7 +33,33 @@ struct HeadShape {
   Vec3 core_mm = Vec3::Zero();            //!< an interior point
   double inradius_mm = 0.0;               //!< the ball of this radius about core_mm lies inside
   double reach_mm = 0.0;                  //!< largest distance of a hull point from the tip
+  //! The two tables below are made for the shapes make_head_shape builds (those swept), not for
+  //! inflated ones; without them turn_grow_mm and turned_sphere take the whole reach.
+  //! Per distinct face plane (hull.planes' order), the lines (n . v - o, |v|) of the hull's
+  //! vertices v that make up the upper envelope of (n . v - o) + t |v| over t >= 0: see turn_grow_mm.
+  std::vector<std::vector<Eigen::Vector2d>> turn_envelope;
+  //! Spheres holding the shape when each point p moves by at most turn |p|, for a ladder of
+  //! turns from 0 up (see turned_sphere): the points far from the tip move most, so the centre
+  //! rises along the axis and the sphere reaches less of the material under the tip.
+  struct TurnSphere {
+    double turn_rad = 0.0;
+    Vec3 centre_mm = Vec3::Zero();
+    double radius_mm = 0.0;
+  };
+  std::vector<TurnSphere> turn_spheres;
 };
+
+//! A sphere holding the shape's points p each moved by at most tip_mm + turn_rad |p|.
+struct Sphere {
+  Vec3 centre_mm = Vec3::Zero();
+  double radius_mm = 0.0;
+};
+Sphere turned_sphere(const HeadShape& shape, double tip_mm, double turn_rad);
+
+//! How far face plane i (hull.planes' order) of the shape must move out to hold it when each of
+//! its points p (tip frame) moves by at most `turn_rad` |p|: max over the vertices of their
+//! plane distance plus that. Near the tip, where the material is, points move little.
+double turn_grow_mm(const HeadShape& shape, std::size_t i, double turn_rad);
 
 //! Builds the shape; `clearance_mm` of nozzle length above the tip may touch material.
 //! Throws std::invalid_argument when the mesh is flat or lies wholly inside the clearance.

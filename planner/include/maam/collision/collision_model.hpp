@@ -126,7 +126,15 @@ class CollisionModel {
   //! `mid`) is free; colliding when the head at some pose of the move collides. With `part`, the
   //! bounds are that part's alone, and the tests must test that part alone.
   enum class Interval { unknown, free, colliding };
-  using IntervalTest = std::function<Interval(const AxisConfig& mid, double bound_mm)>;
+  //! An interval's bound D, and its shares relative to the part: a point p of the swept part
+  //! (tip frame) stays within (tip_mm + turns_rad |p|) / 2 of its place at the middle pose; D is
+  //! at least tip_mm + turns_rad times the farthest |p|.
+  struct MotionBound {
+    double mm = 0.0;
+    double tip_mm = 0.0;
+    double turns_rad = 0.0;
+  };
+  using IntervalTest = std::function<Interval(const AxisConfig& mid, const MotionBound& bound)>;
   using LeafTest = std::function<bool(const AxisConfig& q, std::size_t level)>;
   bool sweep_free(const AxisConfig& from, const AxisConfig& to, int tool, const IntervalTest& interval_test,
                   const LeafTest& leaf_free, std::optional<std::size_t> part = std::nullopt) const;
@@ -167,7 +175,7 @@ class CollisionModel {
     std::array<double, 2> axis_distance_mm{0.0, 0.0};
   };
   SweepEnd sweep_end(const AxisConfig& q, int tool, double reach_mm) const;
-  double bound_between(const SweepEnd& a, const SweepEnd& b) const;
+  MotionBound bound_between(const SweepEnd& a, const SweepEnd& b) const;
   void add_table_mesh(const TriangleMesh& mesh);
   void add_layer(const Layer& layer);
 };
