@@ -142,7 +142,7 @@ class Search {
       if (cols.empty()) break;
       run_batch(cols.size(), [&](std::size_t k) {
         const std::size_t col = cols[k];
-        const bool ok = edge_ok_(col - 1, columns_[col - 1][std::size_t(path[col - 1])], columns_[col][std::size_t(path[col])]);
+        const bool ok = edge_ok_(col - 1, std::size_t(path[col - 1]), std::size_t(path[col]));
         edge_[edge_index(col, path[col - 1], path[col])] = ok ? kPasses : kFails;
       });
       edges_checked_ += cols.size();

@@ -230,12 +230,14 @@ class Planner {
     force_break_.assign(n, false);
     edge_widened_.assign(n, false);
     if (node_free_.size() < n) node_free_.resize(n);
+    if (edge_known_.size() < n) edge_known_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       CandidateColumn& column = columns_[i];
       column.clear();
       directions_[i].assign(1, orientation[i]);
       model_.candidates(path.waypoints[i].position_mm, orientation[i], tool, singular_hint_[i], 0, column);
       node_free_[i].assign(column.size(), -1);
+      edge_known_[i].clear();
       result_.summary.nodes += column.size();
     }
   }
@@ -255,10 +257,18 @@ class Planner {
       if (known < 0) known = validity().is_valid(pose(path.waypoints[k], columns_[k][node], tool)) ? 1 : 0;
       return known == 1;
     };
-    const EdgeFilter edge_ok = [&](std::size_t column, const CandidateNode& a, const CandidateNode& b) {
+    const EdgeFilter edge_ok = [&](std::size_t column, std::size_t a, std::size_t b) {
       const std::size_t k = first + column;
       const MotionValidator* motion = this->motion();
-      return !motion || motion->check_motion(pose(path.waypoints[k], a, tool), pose(path.waypoints[k + 1], b, tool));
+      if (!motion) return true;
+      // A stretch searched again (after a column got variants) asks about the same moves.
+      std::vector<KnownEdge>& known = edge_known_[k];
+      for (const KnownEdge& e : known)
+        if (e.from == a && e.to == b) return e.free;
+      const bool free = motion->check_motion(pose(path.waypoints[k], columns_[k][a], tool),
+                                             pose(path.waypoints[k + 1], columns_[k + 1][b], tool));
+      known.push_back({std::uint32_t(a), std::uint32_t(b), free});
+      return free;
     };
     LazyPathResult found = lazy_shortest_path(stretch, start, model_.continuous(), node_ok, edge_ok, for_each_, kCheckBatch);
     if (found.no_free_node) {
@@ -293,6 +303,9 @@ class Planner {
     ++summary.waypoints_colliding;
     summary.needing_variants.push_back({l, w.id});
     columns_[i].clear();
+    // Its candidates are numbered anew: what was known about the moves into and out of it is not.
+    edge_known_[i].clear();
+    if (i > 0) edge_known_[i - 1].clear();
     // Depths are costly and only matter when no variant is free: the colliding candidates are
     // collected now (the waypoint's own poses first) and ranked at the end.
     CandidateColumn colliding(own.begin(), own.end());
@@ -695,6 +708,14 @@ class Planner {
   //! Per waypoint and candidate: -1 not checked yet, 0 colliding, 1 free (or settled for). Chars,
   //! not bools: the checks may fill them from several threads.
   std::vector<std::vector<signed char>> node_free_;
+  //! A move checked from waypoint k's candidate `from` to waypoint k + 1's `to`.
+  struct KnownEdge {
+    std::uint32_t from, to;
+    bool free;
+  };
+  //! Per waypoint k, the moves to k + 1 checked so far; a column's candidates are only ever appended
+  //! to, or replaced whole (which forgets its moves). Filled from several threads, one k each.
+  std::vector<std::vector<KnownEdge>> edge_known_;
   std::unique_ptr<WorkerPool> pool_;  //!< null without parallel checkers
   ForEach for_each_;
 };

@@ -77,7 +77,7 @@ Graph random_graph(std::mt19937_64& rng, double bad_node_share, double bad_edge_
 LazyPathResult search(const Graph& g, const ForEach& for_each = {}, std::size_t batch = 3,
                       std::size_t* questions = nullptr) {
   std::map<std::pair<std::size_t, std::size_t>, int> node_asks;
-  std::map<std::tuple<std::size_t, const CandidateNode*, const CandidateNode*>, int> edge_asks;
+  std::map<std::tuple<std::size_t, std::size_t, std::size_t>, int> edge_asks;
   std::mutex asks;
   const NodeFilter node_ok = [&](std::size_t c, std::size_t j) {
     const std::lock_guard lock(asks);
@@ -85,12 +85,13 @@ LazyPathResult search(const Graph& g, const ForEach& for_each = {}, std::size_t 
     EXPECT_EQ(asked, 1) << "node asked twice";
     return !g.bad_nodes.count({c, j});
   };
-  const EdgeFilter edge_ok = [&](std::size_t c, const CandidateNode& a, const CandidateNode& b) {
+  const EdgeFilter edge_ok = [&](std::size_t c, std::size_t a, std::size_t b) {
     const std::lock_guard lock(asks);
-    const int asked = ++edge_asks[{c, &a, &b}];
+    const int asked = ++edge_asks[{c, a, b}];
     EXPECT_EQ(asked, 1) << "edge asked twice";
-    const int ia = int(&a - g.columns[c].data()), ib = int(&b - g.columns[c + 1].data());
-    return !g.bad_edges.count({c + 1, ia, ib});
+    EXPECT_LT(a, g.columns[c].size());
+    EXPECT_LT(b, g.columns[c + 1].size());
+    return !g.bad_edges.count({c + 1, int(a), int(b)});
   };
   LazyPathResult r = lazy_shortest_path(g.columns, g.start, g.continuous, node_ok, edge_ok, for_each, batch);
   EXPECT_EQ(r.nodes_checked, node_asks.size());

@@ -4,7 +4,11 @@
 #include "maam/machine/feed.hpp"
 #include "maam/report/pose_check.hpp"
 
+#include <map>
 #include <sstream>
+#include <tuple>
+
+#include "maam/collision/collision.hpp"
 #include "maam/plan/planner.hpp"
 
 namespace maam {
@@ -186,6 +190,40 @@ TEST(Planner, StartsFromTheGivenRotaryPoseWithItsWinding) {
   const double c = wound.trajectory.paths.front().points.front().axes.rotary_rad[1];
   EXPECT_LT(std::abs(c - 4.0 * kPi), kPi) << "first C " << c << " is not next to 4 pi";
   EXPECT_NEAR(c - c0, 4.0 * kPi, 1e-9) << "the same orientation, two turns on";
+}
+
+// Free poses everywhere; the move from waypoint 5 into waypoint 6 collides while 6 keeps its own
+// tilt, so both get variants and the stretch is searched again. Counts every move asked about.
+class BlockedMoveChecker : public ValidityChecker, public MotionValidator {
+ public:
+  bool is_valid(const CandidatePose&) const override { return true; }
+  double penetration_mm(const CandidatePose&, double) const override { return 0.0; }
+  bool check_motion(const CandidatePose& from, const CandidatePose& to) const override {
+    ++asked[{from.waypoint->id, from.axes.rotary_rad, to.axes.rotary_rad}];
+    const bool own_tilt = std::abs(std::abs(to.axes.rotary_rad[0]) - deg_to_rad(30)) < 1e-9;
+    return !(from.waypoint->id == 5 && own_tilt);
+  }
+  mutable std::map<std::tuple<std::size_t, std::array<double, 2>, std::array<double, 2>>, int> asked;
+};
+
+TEST(Planner, AStretchSearchedAgainAsksAboutNoMoveTwice) {
+  const MachineProfile profile = reference_profile();
+  const PrintJob job = one_toolpath(std::vector<Vec3>(12, tilted(30, 0)), 0.5);
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  const BlockedMoveChecker checker;
+  settings.validity = &checker;
+  settings.motion = &checker;
+  settings.check_travels = false;
+  const PlanResult r = plan(job, profile, settings);
+  const CollisionSummary& c = r.summary.collision;
+  EXPECT_GE(c.waypoints_widened_for_moves, 1u) << "the blocked move gave its ends variants";
+  EXPECT_EQ(c.breaks_for_collision, 0u) << "a variant of waypoint 6 is reached freely";
+  std::size_t before_block = 0;
+  for (const auto& [move, count] : checker.asked) {
+    EXPECT_EQ(count, 1) << "the move out of waypoint " << std::get<0>(move) << " was checked " << count << " times";
+    before_block += std::get<0>(move) < 5;
+  }
+  EXPECT_GE(before_block, 5u) << "the moves before the block were checked (once)";
 }
 
 }  // namespace

@@ -26,8 +26,10 @@ using CandidateColumn = std::vector<CandidateNode>;
 double rotary_distance(const std::array<double, 2>& a, const std::array<double, 2>& b,
                        const std::array<bool, 2>& continuous);
 
-//! Edge filter (e.g. a swept-volume collision check): false removes the edge.
-using EdgeFilter = std::function<bool(std::size_t column, const CandidateNode& from, const CandidateNode& to)>;
+//! Edge filter (e.g. a swept-volume collision check): false removes the edge from node `from` of
+//! column `column` to node `to` of the column after it. Indices, as for nodes: a caller that
+//! searches a changed graph again can keep what it learnt about the edges it kept.
+using EdgeFilter = std::function<bool(std::size_t column, std::size_t from, std::size_t to)>;
 
 //! Index of the chosen node per column; empty when some column is empty. The first column's
 //! nodes cost their distance from `start_rotary_rad`. Ties go to the lower node index, so the
