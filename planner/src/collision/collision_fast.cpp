@@ -464,6 +464,10 @@ struct FastCollisionChecker::Impl {
     if (bead_distance(b, q.centre) > q.radius) return false;
     bool inside = false;
     if (q.screen && bead_beyond_a_face(q, b, q.prove_inside ? &inside : nullptr)) return false;
+    // The bead's own directions, the hull grown by how far any of its points moves in the interval.
+    if (q.screen && !inside &&
+        beyond_its_faces(q.screen->hull, placed(b, *q.to_head), q.tip_grow + q.turn * q.screen->reach_mm))
+      return false;
     q.found = true;
     if (inside) {
       q.proven = true;

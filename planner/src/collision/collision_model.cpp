@@ -367,6 +367,31 @@ bool beyond_a_face(const ConvexPolytope& poly, const Bead& local, double grow_mm
   return false;
 }
 
+bool beyond_its_faces(const ConvexPolytope& poly, const Bead& local, double grow_mm) {
+  std::array<Vec3, 3> axes;
+  std::size_t count = 0;
+  const Vec3 d = local.b_mm - local.a_mm;
+  const double len = d.norm(), span = local.span_mm.norm();
+  if (len > 0.0) axes[count++] = d / len;
+  if (span > 0.0) axes[count++] = local.span_mm / span;
+  if (count == 2) axes[count++] = axes[0].cross(axes[1]);  // the span is perpendicular to the mid-line
+  const auto corners = core_corners(local);
+  for (std::size_t k = 0; k < count; ++k) {
+    const Vec3& u = axes[k];
+    double lo = u.dot(corners[0]), hi = lo;
+    for (std::size_t c = 1; c < 4; ++c) lo = std::min(lo, u.dot(corners[c])), hi = std::max(hi, u.dot(corners[c]));
+    lo -= local.rounding_mm + grow_mm, hi += local.rounding_mm + grow_mm;
+    bool below = true, above = true;  // every vertex under the bead's interval, or every one over it
+    for (const Vec3& v : poly.vertices) {
+      const double x = u.dot(v);
+      below = below && x < lo, above = above && x > hi;
+      if (!below && !above) break;
+    }
+    if (below || above) return true;
+  }
+  return false;
+}
+
 bool bead_separated(const HeadShape& head, const Bead& local) {
   return !bead_near(head, local) || beyond_a_face(head.hull, local);
 }

@@ -108,5 +108,52 @@ TEST(Bead, DistanceAndIntersectionAgreeWithSampledBeads) {
   EXPECT_GT(misses, 30);
 }
 
+// A nozzle tilted over a layer: no face plane of the cone clears the flat bead under its tip,
+// the layer's own normal does; grown past the gap, nothing separates them.
+TEST(Bead, ItsOwnNormalSeparatesATiltedNozzleNoFacePlaneClears) {
+  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(deg_to_rad(40), Vec3::UnitX()).toRotationMatrix();
+  std::vector<Vec3> pts;
+  for (int k = 0; k < 24; ++k) {
+    const double phi = 2.0 * kPi * k / 24;
+    pts.push_back(tilt * Vec3(0.3 * std::cos(phi), 0.3 * std::sin(phi), 0.0));
+    pts.push_back(tilt * Vec3(3.0 * std::cos(phi), 3.0 * std::sin(phi), 5.0));
+  }
+  double lowest = 1e9;
+  for (const Vec3& p : pts) lowest = std::min(lowest, p.z());
+  for (Vec3& p : pts) p.z() += 0.05 - lowest;  // 0.05 mm above the bead's top
+  const ConvexPolytope cone = convex_hull(pts);
+  // Wide enough that the tilted tip face does not clear its far side either.
+  const Bead b = make_bead(waypoint({-5, 0, 0}, {0, 0, 1}, 0.4, 2.0), waypoint({5, 0, 0}, {0, 0, 1}, 0.4, 2.0));
+  EXPECT_FALSE(beyond_a_face(cone, b));
+  EXPECT_TRUE(beyond_its_faces(cone, b));
+  EXPECT_FALSE(bead_intersects(cone, b));
+  EXPECT_FALSE(beyond_its_faces(cone, b, 0.06));
+}
+
+// Whenever the bead's directions separate it from the polytope grown by g, every point of the
+// bead lies farther than g from the polytope.
+TEST(Bead, ItsOwnDirectionsSeparateOnlyWhatIsApart) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : -1.0, i & 2 ? 0.6 : -0.6, i & 4 ? 0.8 : -0.8);
+  pts.emplace_back(0.0, 0.0, 1.4);
+  const ConvexPolytope poly = convex_hull(pts);
+  int separated = 0, not_by_a_face = 0;
+  for (int c = 0; c < 2000; ++c) {
+    const Vec3 p(2.5 * u(rng), 2.5 * u(rng), 2.5 * u(rng));
+    const Vec3 q = p + Vec3(u(rng), u(rng), u(rng)) * 2.0;
+    const Vec3 n = Vec3(u(rng), u(rng), u(rng) + 1.5).normalized();
+    const Bead b = make_bead(waypoint(p, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7), waypoint(q, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7));
+    const double grow = 0.2 * (u(rng) + 1.0);
+    if (!beyond_its_faces(poly, b, grow)) continue;
+    ++separated;
+    not_by_a_face += !beyond_a_face(poly, b, grow);
+    for (const Vec3& x : sample(b, 8)) ASSERT_GT(signed_distance(poly, x), grow - 1e-9) << "case " << c;
+  }
+  EXPECT_GT(separated, 200);
+  EXPECT_GT(not_by_a_face, 20) << "it proves what the face planes do not";
+}
+
 }  // namespace
 }  // namespace maam

@@ -189,6 +189,11 @@ bool bead_separated(const HeadShape& head, const Bead& local);
 //! polytope's frame) beyond it: the bead misses the polytope grown by a ball of that radius.
 bool beyond_a_face(const ConvexPolytope& poly, const Bead& local, double grow_mm = 0.0);
 
+//! True when one of the bead's own directions (its rectangle's normal, across and along its
+//! mid-line) separates it from the polytope grown by `grow_mm`: a head tilted over a layer has no
+//! face plane that clears the flat bead beneath it, but the layer's normal does.
+bool beyond_its_faces(const ConvexPolytope& poly, const Bead& local, double grow_mm = 0.0);
+
 //! Exact: whether the polytope and the bead share a point.
 bool bead_intersects(const ConvexPolytope& poly, const Bead& local);
 
