@@ -25,6 +25,12 @@ class Search {
     }
     node_.assign(node_offset_.back(), node_ok ? kUnknown : kPasses);
     edge_.assign(edge_offset_.back(), edge_ok ? kUnknown : kPasses);
+    // The weights, once: each failure found relaxes the columns after it again.
+    weight_.resize(edge_offset_.back());
+    for (std::size_t c = 1; c < m; ++c)
+      for (std::size_t a = 0; a < columns[c - 1].size(); ++a)
+        for (std::size_t b = 0; b < columns[c].size(); ++b)
+          weight_[edge_index(c, int(a), int(b))] = rotary_distance(columns[c - 1][a].rotary_rad, columns[c][b].rotary_rad, continuous);
     cost_.assign(node_offset_.back(), kInf);
     back_.assign(node_offset_.back(), -1);
   }
@@ -89,11 +95,12 @@ class Search {
           cost_[ib] = rotary_distance(start_, to[b].rotary_rad, continuous_);
           continue;
         }
-        const CandidateColumn& from = columns_[c - 1];
-        for (std::size_t a = 0; a < from.size(); ++a) {
+        const std::size_t from = columns_[c - 1].size();
+        for (std::size_t a = 0; a < from; ++a) {
           const double before = cost_[node_index(c - 1, int(a))];
-          if (before == kInf || (use_edges && edge_[edge_index(c, int(a), int(b))] == kFails)) continue;
-          const double total = before + rotary_distance(from[a].rotary_rad, to[b].rotary_rad, continuous_);
+          const std::size_t e = edge_index(c, int(a), int(b));
+          if (before == kInf || (use_edges && edge_[e] == kFails)) continue;
+          const double total = before + weight_[e];
           if (total < cost_[ib]) cost_[ib] = total, back_[ib] = int(a);
         }
       }
@@ -184,6 +191,7 @@ class Search {
   std::size_t batch_;
   std::vector<std::size_t> node_offset_, edge_offset_;
   std::vector<signed char> node_, edge_;
+  std::vector<double> weight_;  //!< per edge, as edge_
   std::vector<double> cost_;
   std::vector<int> back_;
   std::size_t nodes_checked_ = 0, edges_checked_ = 0;
