@@ -30,7 +30,8 @@ class Search {
     for (std::size_t c = 1; c < m; ++c)
       for (std::size_t a = 0; a < columns[c - 1].size(); ++a)
         for (std::size_t b = 0; b < columns[c].size(); ++b)
-          weight_[edge_index(c, int(a), int(b))] = rotary_distance(columns[c - 1][a].rotary_rad, columns[c][b].rotary_rad, continuous);
+          weight_[edge_index(c, int(a), int(b))] =
+              rotary_distance(columns[c - 1][a].rotary_rad, columns[c][b].rotary_rad, continuous);
     cost_.assign(node_offset_.back(), kInf);
     back_.assign(node_offset_.back(), -1);
   }
