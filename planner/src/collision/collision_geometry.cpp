@@ -219,12 +219,14 @@ void finish_shape(HeadShape& s, const Eigen::Vector2d& axis_xy, bool for_sweeps)
   s.turn_spheres.clear();
   if (!for_sweeps) return;
   for (const int j : s.hull.planes) s.turn_envelope.push_back(turn_envelope(s.hull, std::size_t(j)));
+  std::vector<double> lever(v.size());  // each vertex's distance from the tip, once for every rung
+  for (std::size_t k = 0; k < v.size(); ++k) lever[k] = v[k].norm();
   // Turns from 1e-3 rad up by 1.2 a step: a turn between two rungs costs at most a fifth of its
   // reach on the sphere's radius.
   for (double t = 0.0; t < 1.0; t = t > 0.0 ? 1.2 * t : 1e-3) {
     const auto turned_radius_at = [&](double z) {
       double r = 0.0;
-      for (const Vec3& p : v) r = std::max(r, (p - on_axis(z)).norm() + t * p.norm());
+      for (std::size_t k = 0; k < v.size(); ++k) r = std::max(r, (v[k] - on_axis(z)).norm() + t * lever[k]);
       return r;
     };
     const double at = t > 0.0 ? argmin_convex(turned_radius_at, zmin, zmax, 1e-4) : h;
