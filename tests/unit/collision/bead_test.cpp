@@ -42,6 +42,24 @@ std::vector<Vec3> sample(const Bead& b, int n) {
   return out;
 }
 
+//! A box with a roof apex: the polytope the sampled-bead tests are measured against.
+ConvexPolytope roofed_box() {
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : -1.0, i & 2 ? 0.6 : -0.6, i & 4 ? 0.8 : -0.8);
+  pts.emplace_back(0.0, 0.0, 1.4);
+  return convex_hull(pts);
+}
+
+//! A random bead starting within `spread` of the origin on each axis, up to `length` per axis long,
+//! of random thickness and a mostly upward nozzle axis.
+Bead random_bead(std::mt19937_64& rng, double spread, double length) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Vec3 p(spread * u(rng), spread * u(rng), spread * u(rng));
+  const Vec3 q = p + Vec3(u(rng), u(rng), u(rng)) * length;
+  const Vec3 n = Vec3(u(rng), u(rng), u(rng) + 1.5).normalized();
+  return make_bead(waypoint(p, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7), waypoint(q, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7));
+}
+
 TEST(Bead, WideBeadTopRunsThroughTheTipsAndSpansItsWidthAndThickness) {
   const Bead b = make_bead(waypoint({0, 0, 1.0}, {0, 0, 1}, 0.3, 0.8), waypoint({10, 0, 1.0}, {0, 0, 1}, 0.3, 0.8));
   EXPECT_NEAR(b.rounding_mm, 0.15, 1e-12);
@@ -78,17 +96,10 @@ TEST(Bead, ThickBeadSpansAlongTheNozzleAxisAndAThinEndKeepsItBelowItsTip) {
 
 TEST(Bead, DistanceAndIntersectionAgreeWithSampledBeads) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Vec3> pts;
-  for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : -1.0, i & 2 ? 0.6 : -0.6, i & 4 ? 0.8 : -0.8);
-  pts.emplace_back(0.0, 0.0, 1.4);
-  const ConvexPolytope poly = convex_hull(pts);
+  const ConvexPolytope poly = roofed_box();
   int hits = 0, misses = 0;
   for (int c = 0; c < 300; ++c) {
-    const Vec3 p(1.6 * u(rng), 1.6 * u(rng), 1.6 * u(rng));
-    const Vec3 q = p + Vec3(u(rng), u(rng), u(rng)) * 1.5;
-    const Vec3 n = Vec3(u(rng), u(rng), u(rng) + 1.5).normalized();
-    const Bead b = make_bead(waypoint(p, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7), waypoint(q, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7));
+    const Bead b = random_bead(rng, 1.6, 1.5);
     const std::vector<Vec3> points = sample(b, 8);
     double nearest = 1e9;
     for (const Vec3& x : points) {
@@ -134,18 +145,12 @@ TEST(Bead, ItsOwnNormalSeparatesATiltedNozzleNoFacePlaneClears) {
 // bead lies farther than g from the polytope.
 TEST(Bead, ItsOwnDirectionsSeparateOnlyWhatIsApart) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Vec3> pts;
-  for (int i = 0; i < 8; ++i) pts.emplace_back(i & 1 ? 1.0 : -1.0, i & 2 ? 0.6 : -0.6, i & 4 ? 0.8 : -0.8);
-  pts.emplace_back(0.0, 0.0, 1.4);
-  const ConvexPolytope poly = convex_hull(pts);
+  std::uniform_real_distribution<double> u(0.0, 0.4);
+  const ConvexPolytope poly = roofed_box();
   int separated = 0, not_by_a_face = 0;
   for (int c = 0; c < 2000; ++c) {
-    const Vec3 p(2.5 * u(rng), 2.5 * u(rng), 2.5 * u(rng));
-    const Vec3 q = p + Vec3(u(rng), u(rng), u(rng)) * 2.0;
-    const Vec3 n = Vec3(u(rng), u(rng), u(rng) + 1.5).normalized();
-    const Bead b = make_bead(waypoint(p, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7), waypoint(q, n, 0.05 + 0.6 * (u(rng) + 1.0), 0.7));
-    const double grow = 0.2 * (u(rng) + 1.0);
+    const Bead b = random_bead(rng, 2.5, 2.0);
+    const double grow = u(rng);
     if (!beyond_its_faces(poly, b, grow)) continue;
     ++separated;
     not_by_a_face += !beyond_a_face(poly, b, grow);
