@@ -770,6 +770,16 @@ def layer_gap(gcode):
     return None
 
 
+def incomplete(result, gcode):
+    """None when a finished slice came back whole: its header, its estimates and every layer;
+    else what is missing. A lost header or estimate changes the file as much as a lost layer."""
+    if not result["prefix"]:
+        return "the header (GCodePrefix) did not arrive"
+    if result["estimates"] is None:
+        return "the print time and material estimates did not arrive"
+    return layer_gap(gcode)
+
+
 def settings_block(user_settings):
     """The frontend closes the file with its profile, serialised as `;SETTING_3` comment lines
     of at most 80 characters. Without Cura's profile containers this writes the user's changes."""
@@ -850,9 +860,9 @@ def main(argv):
                                             if k in global_values}
                 return msg
 
-            # python3-arcus has been seen (once in about a hundred slices) to lose one G-code
-            # chunk in mid-stream. A slice whose layers do not all come back is run again, and
-            # every such attempt is reported; a gap that persists is a failure.
+            # python3-arcus has been seen (once in about a hundred slices) to lose one message in
+            # mid-stream: a G-code chunk, or the header. A slice that does not all come back is
+            # run again, and every such attempt is reported; a gap that persists is a failure.
             retries = []
             lost = []  # the chunks of each attempt that had a gap
             for attempt in range(1, 4):
@@ -861,7 +871,7 @@ def main(argv):
                 gcode = assemble(result, stacks, mesh_name, user_settings)
                 gap = None
                 if result["engine_status"] == 0 and result["finished"]:
-                    gap = layer_gap(gcode)
+                    gap = incomplete(result, gcode)
                 if gap is None or (plugin_proc is not None and plugin_proc.poll() is not None):
                     break
                 retries.append({"attempt": attempt, "gap": gap, "chunks": len(result["layers"]),

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""The test frontend's own checks: when a slice is complete, and when an attempt that was not
-lost only whole chunks on the way. Needs neither the engine nor python3-arcus."""
+"""The test frontend's own checks: when a slice is complete (its header, estimates and layers),
+and when an attempt that was not lost only whole chunks on the way. Needs neither the engine nor python3-arcus."""
 import os
 import sys
 import unittest
@@ -28,6 +28,24 @@ class LayerGap(unittest.TestCase):
 
     def test_layers_without_count(self):
         self.assertEqual(f.layer_gap(";LAYER:0\n"), "layers but no ;LAYER_COUNT")
+
+
+class Incomplete(unittest.TestCase):
+    def result(self, prefix=(";FLAVOR:Marlin\n",), estimates=True):
+        return {"prefix": list(prefix), "estimates": {"times": {}, "material_mm3": []} if estimates else None}
+
+    def test_whole(self):
+        self.assertIsNone(f.incomplete(self.result(), file_of(0, 1, 2)))
+
+    def test_header_lost(self):
+        # Every layer is there: only the header's absence tells.
+        self.assertIn("header", f.incomplete(self.result(prefix=()), file_of(0, 1, 2)))
+
+    def test_estimates_lost(self):
+        self.assertIn("estimates", f.incomplete(self.result(estimates=False), file_of(0, 1, 2)))
+
+    def test_layer_lost(self):
+        self.assertIn("missing [1]", f.incomplete(self.result(), file_of(0, 2)))
 
 
 class WholeChunksLost(unittest.TestCase):
