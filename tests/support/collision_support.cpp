@@ -116,11 +116,13 @@ CollisionRecheck recheck_collisions(const PrintJob& job, const MachineProfile& p
   }
 
   // Travels: what is printed before the next extruding move's start (its waypoint's predecessor
-  // in print order), or everything after the last one.
+  // in print order), or everything after the last one. The first arrival counts from its second
+  // move on: its first leaves wherever the start code left the machine.
   if (stats.segments.empty()) return out;
   const std::size_t last_id = order.empty() ? 0 : order.back()->id;
-  std::size_t k = 0, travel = 0;
-  for (std::size_t line = stats.segments.front().line + 1; line <= lines.size(); ++line) {
+  std::size_t k = 0, travel = 0, first_move = 1;
+  while (first_move < lines.size() && !moves[first_move]) ++first_move;
+  for (std::size_t line = first_move + 1; line <= lines.size(); ++line) {
     while (k < stats.segments.size() && stats.segments[k].line < line) ++k;
     if (!moves[line] || (k < stats.segments.size() && stats.segments[k].line == line)) continue;
     if (travel++ % stride != 0) continue;

@@ -26,9 +26,9 @@ struct CollisionRecheck {
   std::size_t colliding_edges = 0;
   std::size_t first_colliding_line = 0;
   std::size_t unmatched = 0;              //!< move ends that match no input waypoint
-  //! Moves that do not extrude (lifts, rises, crossings, descents), after the first extruding move,
-  //! checked as sweeps with the tool then active against the material printed before the next
-  //! extruding move.
+  //! Moves that do not extrude (lifts, rises, crossings, descents), from the second move of the file
+  //! on (the first leaves the start code's pose), checked as sweeps with the tool then active
+  //! against the material printed before the next extruding move.
   std::size_t travel_moves = 0;
   std::size_t colliding_travel_moves = 0;
   std::size_t first_colliding_travel_line = 0;

@@ -140,6 +140,7 @@ class Planner {
         if (settings_.progress) settings_.progress(done);
       }
     }
+    if (settings_.motion && settings_.check_travels && last_end_) check_final_lift();
     return std::move(result_);
   }
 
@@ -627,14 +628,13 @@ class Planner {
 
   //! Each new path's travel, from the previous path's end, checked against the material printed
   //! before the path; where the profile's route collides, the first free one of travel_reroutes
-  //! is taken, and where none is free the profile's is printed and reported. (The first arrival
-  //! comes from the start code's pose, which the plan does not know.)
+  //! is taken, and where none is free the profile's is printed and reported.
   void route_travels(std::size_t first) {
     auto& paths = result_.trajectory.paths;
     for (std::size_t k = first; k < paths.size(); ++k) {
       TrajectoryPath& path = paths[k];
       if (path.points.empty()) continue;
-      if (last_end_) path.arrival = route_travel(*last_end_, last_tool_, path);
+      path.arrival = last_end_ ? route_travel(*last_end_, last_tool_, path) : route_first_arrival(path);
       last_end_ = path.points.back();
       last_tool_ = path.tool;
     }
@@ -664,6 +664,43 @@ class Planner {
     }
     cs.travels_unavoidable.push_back({to.layer, start.waypoint.id});
     return {};
+  }
+
+  //! The first path's arrival as the writer makes it, from the zero pose it starts at with the
+  //! path's tool selected. Its first move leaves wherever the start code left the machine, which
+  //! the plan does not know: the moves from the pose it reaches on are checked, and re-routed as
+  //! a travel's are.
+  TravelRoute route_first_arrival(const TrajectoryPath& to) {
+    CollisionSummary& cs = result_.summary.collision;
+    cs.first_arrival_checked = true;
+    const TrajectoryPoint& start = to.points.front();
+    const KinematicChain& chain = model_.chain();
+    const MachineProfile& profile = model_.profile();
+    const auto route_free = [&](const TravelRoute& route, const MachineProfile* ranges) {
+      const std::vector<TravelPose> poses = arrival_poses(chain, profile, AxisConfig{}, to.tool, start.axes, to.tool, route);
+      if (ranges && !ranges->linear_in_range(poses.front().axes.linear_mm)) return false;
+      return travel_free(*settings_.motion, start.waypoint, poses.front().axes, to.tool,
+                         std::vector<TravelPose>(poses.begin() + 1, poses.end()), ranges);
+    };
+    if (route_free(TravelRoute{}, nullptr)) return {};
+    cs.first_arrival_colliding = true;
+    // Into a colliding start (reported as such) no route is free.
+    if (!settings_.validity->is_valid({&start.waypoint, start.axes, to.tool})) return {};
+    for (const TravelRoute& route : travel_reroutes(profile, AxisConfig{}, start.axes))
+      if (route_free(route, &profile)) {
+        cs.first_arrival_rerouted = true;
+        return route;
+      }
+    return {};
+  }
+
+  //! The lift along the nozzle after the last path, against the whole print. It has no other
+  //! route (the end code moves on from it): a colliding one is only reported.
+  void check_final_lift() {
+    CollisionSummary& cs = result_.summary.collision;
+    cs.final_lift_checked = true;
+    const TravelPose lifted = lifted_pose(model_.chain(), model_.profile(), last_end_->axes, last_tool_, TravelRoute{});
+    cs.final_lift_colliding = !travel_free(*settings_.motion, last_end_->waypoint, last_end_->axes, last_tool_, {lifted});
   }
 
   //! Where the rotary axes restart after a break at `prev`: as close to the arrival as lets the

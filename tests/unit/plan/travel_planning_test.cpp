@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <functional>
+#include <vector>
 
 #include "maam/collision/collision.hpp"
 #include "maam/plan/planner.hpp"
@@ -121,6 +124,88 @@ TEST(TravelPlanning, ATravelIntoACollidingStartIsCountedApartAndNotReRouted) {
   EXPECT_EQ(c.travels_at_colliding_poses, 1u);
   EXPECT_EQ(c.travels_rerouted, 0u);
   EXPECT_TRUE(c.travels_unavoidable.empty());
+}
+
+//! Every pose free; a move collides where `blocks` says so. The moves asked about are kept.
+class MoveChecker : public ValidityChecker, public MotionValidator {
+ public:
+  using Blocks = std::function<bool(const CandidatePose& from, const CandidatePose& to)>;
+  explicit MoveChecker(Blocks blocks) : blocks_(std::move(blocks)) {}
+  bool is_valid(const CandidatePose&) const override { return true; }
+  double penetration_mm(const CandidatePose&, double) const override { return 0.0; }
+  bool check_motion(const CandidatePose& from, const CandidatePose& to) const override {
+    moves.push_back({from.axes, to.axes});
+    return !blocks_(from, to);
+  }
+  mutable std::vector<std::array<AxisConfig, 2>> moves;
+
+ private:
+  Blocks blocks_;
+};
+
+bool same(const AxisConfig& a, const AxisConfig& b) {
+  return (a.linear_mm - b.linear_mm).norm() < 1e-9 && a.rotary_rad == b.rotary_rad;
+}
+
+PlanResult plan_with(const MoveChecker& checker) {
+  MachineProfile profile = test::reference_machine();
+  profile.travel.safe_z_mm = 250.0;
+  PlannerSettings settings = PlannerSettings::from_profile(profile);
+  settings.validity = &checker;
+  settings.motion = &checker;
+  return plan(two_paths(), profile, settings);
+}
+
+TEST(TravelPlanning, TheFirstArrivalIsCheckedFromItsFirstWrittenPose) {
+  const MoveChecker free([](const CandidatePose&, const CandidatePose&) { return false; });
+  const PlanResult p = plan_with(free);
+  const CollisionSummary& c = p.summary.collision;
+  EXPECT_TRUE(c.first_arrival_checked);
+  EXPECT_FALSE(c.first_arrival_colliding);
+  EXPECT_EQ(c.travels_checked, 1u) << "the first arrival is not a travel between paths";
+  const AxisConfig& start = p.trajectory.paths.front().points.front().axes;
+  // The approach into the first start along its nozzle is asked about; the move out of the zero
+  // pose the writer starts from (wherever the start code left the machine) is not.
+  EXPECT_TRUE(std::any_of(free.moves.begin(), free.moves.end(), [&](const auto& m) { return same(m[1], start); }));
+  EXPECT_TRUE(std::none_of(free.moves.begin(), free.moves.end(), [](const auto& m) { return same(m[0], AxisConfig{}); }));
+}
+
+TEST(TravelPlanning, AFirstArrivalWhoseApproachCollidesTakesTheHigherLift) {
+  // Approaching the first start (waypoint 0) from less than 5 mm above it collides.
+  const MoveChecker low([](const CandidatePose& from, const CandidatePose& to) {
+    const double drop_mm = from.axes.linear_mm.z() - to.axes.linear_mm.z();
+    return to.waypoint->id == 0 && drop_mm > 0.0 && drop_mm < 5.0;
+  });
+  const PlanResult p = plan_with(low);
+  const CollisionSummary& c = p.summary.collision;
+  EXPECT_TRUE(c.first_arrival_colliding);
+  EXPECT_TRUE(c.first_arrival_rerouted);
+  const TravelRoute& arrival = p.trajectory.paths.front().arrival;
+  ASSERT_TRUE(arrival.lift_mm);
+  EXPECT_GT(*arrival.lift_mm, 5.0);
+  // Every approach into it collides: reported, and the profile's route written.
+  const MoveChecker blocked([](const CandidatePose&, const CandidatePose& to) { return to.waypoint->id == 0; });
+  const PlanResult q = plan_with(blocked);
+  EXPECT_TRUE(q.summary.collision.first_arrival_colliding);
+  EXPECT_FALSE(q.summary.collision.first_arrival_rerouted);
+  EXPECT_TRUE(q.trajectory.paths.front().arrival.is_default());
+}
+
+TEST(TravelPlanning, TheLiftAfterTheLastPathIsCheckedAgainstTheWholePrint) {
+  const MoveChecker free([](const CandidatePose&, const CandidatePose&) { return false; });
+  const PlanResult p = plan_with(free);
+  EXPECT_TRUE(p.summary.collision.final_lift_checked);
+  EXPECT_FALSE(p.summary.collision.final_lift_colliding);
+  const AxisConfig end = p.trajectory.paths.back().points.back().axes;
+  ASSERT_FALSE(free.moves.empty());
+  EXPECT_TRUE(same(free.moves.back()[0], end)) << "the last move asked about leaves the last waypoint";
+  EXPECT_NEAR(free.moves.back()[1].linear_mm.z() - end.linear_mm.z(), 2.0, 1e-9) << "the profile's lift";
+  // A move up out of the last waypoint (id 9), with all ten printed, collides: reported.
+  const MoveChecker above([](const CandidatePose& from, const CandidatePose& to) {
+    return from.waypoint->id == 9 && to.waypoint->id == 9 && to.axes.linear_mm.z() > from.axes.linear_mm.z();
+  });
+  const PlanResult q = plan_with(above);
+  EXPECT_TRUE(q.summary.collision.final_lift_colliding);
 }
 
 }  // namespace

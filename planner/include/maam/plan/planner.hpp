@@ -132,6 +132,15 @@ struct CollisionSummary {
   std::size_t resumes_moved = 0;
   //! Speed breaks whose resume pose or resumed segment collided, resumed in a free candidate.
   std::size_t speed_resumes_moved = 0;
+  //! The first path's arrival, checked from the first pose it writes on (the move there leaves the
+  //! start code's pose, which the plan does not know): whether its profile route collides, and
+  //! whether another route was found free.
+  bool first_arrival_checked = false;
+  bool first_arrival_colliding = false;
+  bool first_arrival_rerouted = false;
+  //! The lift along the nozzle after the last path, against the whole print: it has no other route.
+  bool final_lift_checked = false;
+  bool final_lift_colliding = false;
   std::size_t travels_checked = 0;        //!< travels between paths (the first arrival not counted)
   //! Of those, travels whose profile route collides: re-routed when another route is free.
   std::size_t travels_colliding = 0;
