@@ -151,8 +151,10 @@ case "$case_name" in
     # Relative extrusion, M83 given in the start code before the first move (so before maam's
     # preamble and its G90, which makes E absolute again on Marlin) and two equal extruding moves
     # before the engine states M83 itself (read as absolute, the second would not extrude): every
-    # extruding move and the total E still the engine's.
-    start=$'M83 ;relative extrusion from the start\nG28 ;Home\nG1 Z15.0 F6000\nG1 X10 Y10 E2 F600\nG1 X20 Y10 E2'
+    # extruding move and the total E still the engine's. The two moves lay a purge line at the
+    # first layer's height, as start codes do: one hanging 15 mm up beside the part would be
+    # material the carriage must keep clear of.
+    start=$'M83 ;relative extrusion from the start\nG28 ;Home\nG1 Z0.3 F6000\nG1 X10 Y10 E2 F600\nG1 X20 Y10 E2'
     rel=(--setting relative_extrusion=True --setting "machine_start_gcode=$start")
     slice rel_absent bin/cube.stl absent "${rel[@]}" || fail "relative extrusion: the engine failed without a plugin"
     slice rel_on bin/cube.stl on "${rel[@]}" || fail "relative extrusion, maam on: $(tail -3 rel_on.err)"
