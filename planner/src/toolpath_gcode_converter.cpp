@@ -20,10 +20,6 @@
 namespace maam {
 namespace {
 
-double rotary_turn(const AxisConfig& a, const AxisConfig& b) {
-  return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
-}
-
 MachineProfile with_host_settings(MachineProfile profile, const HostSettings& host) {
   apply_host_settings(host, profile);
   return profile;
@@ -169,7 +165,7 @@ void ToolpathGcodeConverter::travel(std::string& out, const AxisConfig& target) 
 std::vector<AxisConfig> ToolpathGcodeConverter::host_travel(const WrittenPose& cur, const WrittenPose& to,
                                                            const AxisConfig& target) const {
   std::vector<AxisConfig> poses;
-  if (rotary_turn(cur.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
+  if (rotary_turn_rad(cur.axes, to.axes) > profile_.travel.reorient_threshold_rad) {
     AxisConfig lifted = cur.axes;
     lifted.linear_mm = chain_.linear_for(cur.tip_mm + profile_.travel.lift_mm * cur.axis, cur.axes.rotary_rad, offset());
     poses.push_back(lifted);

@@ -16,6 +16,10 @@ double lift_of(const MachineProfile& profile, const TravelRoute& route) {
 
 }  // namespace
 
+double rotary_turn_rad(const AxisConfig& a, const AxisConfig& b) {
+  return std::max(std::abs(a.rotary_rad[0] - b.rotary_rad[0]), std::abs(a.rotary_rad[1] - b.rotary_rad[1]));
+}
+
 TravelPose lifted_pose(const KinematicChain& chain, const MachineProfile& profile, const AxisConfig& from, int tool,
                        const TravelRoute& route) {
   const Vec3 offset = tool_offset(profile, tool);
@@ -33,9 +37,7 @@ std::vector<TravelPose> arrival_poses(const KinematicChain& chain, const Machine
   const TravelPose above = lifted_pose(chain, profile, to, tool, route);
 
   std::optional<double> height = route.height_mm;
-  const double turn_rad = std::max(std::abs(to.rotary_rad[0] - lifted.rotary_rad[0]),
-                                   std::abs(to.rotary_rad[1] - lifted.rotary_rad[1]));
-  if (!height && profile.travel.safe_z_mm > 0.0 && turn_rad > profile.travel.reorient_threshold_rad)
+  if (!height && profile.travel.safe_z_mm > 0.0 && rotary_turn_rad(lifted, to) > profile.travel.reorient_threshold_rad)
     height = profile.travel.safe_z_mm;
 
   std::vector<TravelPose> out;

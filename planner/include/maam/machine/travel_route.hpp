@@ -31,6 +31,10 @@ struct TravelPose {
   std::optional<Vec3> tip_mm;
 };
 
+//! The larger of the two rotary axes' turns from `a` to `b`: what the profile's reorientation
+//! threshold is held against.
+double rotary_turn_rad(const AxisConfig& a, const AxisConfig& b);
+
 //! The end of a path lifted along its nozzle by the route's lift.
 TravelPose lifted_pose(const KinematicChain& chain, const MachineProfile& profile, const AxisConfig& from, int tool,
                        const TravelRoute& route);
