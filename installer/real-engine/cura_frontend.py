@@ -771,12 +771,15 @@ def layer_gap(gcode):
 
 
 def incomplete(result, gcode):
-    """None when a finished slice came back whole: its header, its estimates and every layer;
-    else what is missing. A lost header or estimate changes the file as much as a lost layer."""
+    """None when a finished slice came back whole: its header, its estimates, every layer and the
+    end code (the engine closes every file with ";End of Gcode"); else what is missing. A lost
+    header or estimate changes the file as much as a lost layer."""
     if not result["prefix"]:
         return "the header (GCodePrefix) did not arrive"
     if result["estimates"] is None:
         return "the print time and material estimates did not arrive"
+    if not re.search(r"^;End of Gcode$", gcode, re.M):
+        return "the end code (';End of Gcode') did not arrive"
     return layer_gap(gcode)
 
 

@@ -34,18 +34,23 @@ class Incomplete(unittest.TestCase):
     def result(self, prefix=(";FLAVOR:Marlin\n",), estimates=True):
         return {"prefix": list(prefix), "estimates": {"times": {}, "material_mm3": []} if estimates else None}
 
+    end = ";End of Gcode\n"
+
     def test_whole(self):
-        self.assertIsNone(f.incomplete(self.result(), file_of(0, 1, 2)))
+        self.assertIsNone(f.incomplete(self.result(), file_of(0, 1, 2) + self.end))
 
     def test_header_lost(self):
         # Every layer is there: only the header's absence tells.
-        self.assertIn("header", f.incomplete(self.result(prefix=()), file_of(0, 1, 2)))
+        self.assertIn("header", f.incomplete(self.result(prefix=()), file_of(0, 1, 2) + self.end))
 
     def test_estimates_lost(self):
-        self.assertIn("estimates", f.incomplete(self.result(estimates=False), file_of(0, 1, 2)))
+        self.assertIn("estimates", f.incomplete(self.result(estimates=False), file_of(0, 1, 2) + self.end))
+
+    def test_end_lost(self):
+        self.assertIn("End of Gcode", f.incomplete(self.result(), file_of(0, 1, 2)))
 
     def test_layer_lost(self):
-        self.assertIn("missing [1]", f.incomplete(self.result(), file_of(0, 2)))
+        self.assertIn("missing [1]", f.incomplete(self.result(), file_of(0, 2) + self.end))
 
 
 class WholeChunksLost(unittest.TestCase):
