@@ -312,14 +312,20 @@ struct StageTimes {
 //! so a stage's figure includes what the comparison strategy holds beside it at that moment.
 json memory_json(const StageTimes& times, const StrategyOutput& main_out) {
   json memory = json::object();
-  const auto add = [&memory](const char* stage, const std::optional<double>& mib) {
-    if (mib) memory[stage] = std::round(*mib * 10.0) / 10.0;
+  double seen = 0.0;
+  const auto add = [&](const char* stage, const std::optional<double>& mib) {
+    if (!mib) return;
+    memory[stage] = std::round(*mib * 10.0) / 10.0;
+    seen = std::max(seen, *mib);
   };
   add("after_read", times.read_mib);
   add("after_thickness", times.thickness_mib);
   add("after_collision_setup", times.collision_setup_mib);
   add("after_plan_write_verify", main_out.plan_mib);
-  if (const auto now = resident_memory()) memory["peak"] = std::round(now->peak_mib * 10.0) / 10.0;
+  // The kernel's resident count is approximate and its high-water mark is only brought up to date
+  // at some events, so a figure read earlier can exceed the mark read now: the peak is at least
+  // every figure read.
+  if (const auto now = resident_memory()) memory["peak"] = std::round(std::max(now->peak_mib, seen) * 10.0) / 10.0;
   return memory;
 }
 
