@@ -19,9 +19,12 @@ option(MAAM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 add_library(maam_warnings INTERFACE)
 target_compile_options(maam_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion $<$<BOOL:${MAAM_WERROR}>:-Werror>)
+# A sanitized build runs several times slower: the tests' time limits are scaled by this.
+set(MAAM_TEST_TIMEOUT_SCALE 1)
 if(MAAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  set(MAAM_TEST_TIMEOUT_SCALE 4)
 endif()
 if(MAAM_FUZZ)
   # Coverage feedback from all of the project's code, not only the fuzz targets' own files (the

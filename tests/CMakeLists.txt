@@ -29,11 +29,7 @@ set_tests_properties(layout.stage_includes PROPERTIES PASS_REGULAR_EXPRESSION ",
 add_executable(maam-gcode-lines linuxcnc/gcode_lines.cpp)
 target_link_libraries(maam-gcode-lines PRIVATE maam::planner maam_warnings CLI11::CLI11)
 
-# A sanitized build plans several times slower: the long tests get longer to finish.
-set(MAAM_LONG_TEST_TIMEOUT 900)
-if(MAAM_SANITIZE)
-  set(MAAM_LONG_TEST_TIMEOUT 3600)
-endif()
+math(EXPR MAAM_LONG_TEST_TIMEOUT "900 * ${MAAM_TEST_TIMEOUT_SCALE}")
 
 # LinuxCNC's own interpreter reads every LinuxCNC profile's G-code as written.
 add_test(NAME linuxcnc.rs274_accepts_every_profile

@@ -18,13 +18,14 @@ target_link_libraries(maam_plugin_faults_tests PRIVATE maam::proto maam_warnings
 target_compile_definitions(maam_plugin_faults_tests PRIVATE MAAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MAAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(maam_plugin_faults_tests maam-plugin)
+math(EXPR MAAM_HOST_TEST_TIMEOUT "300 * ${MAAM_TEST_TIMEOUT_SCALE}")
 gtest_discover_tests(maam_plugin_faults_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
-  TEST_PREFIX "faults." PROPERTIES TIMEOUT 300)
+  TEST_PREFIX "faults." PROPERTIES TIMEOUT ${MAAM_HOST_TEST_TIMEOUT})
 
 foreach(case orders passthrough renamed_keys big_body answer_too_big interleaved robust listen simple_curve soak)
   add_test(NAME host.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_e2e.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
             ${PROJECT_SOURCE_DIR}/../shared)
-  set_tests_properties(host.${case} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "^SKIP:")
+  set_tests_properties(host.${case} PROPERTIES TIMEOUT ${MAAM_HOST_TEST_TIMEOUT} SKIP_REGULAR_EXPRESSION "^SKIP:")
 endforeach()
 set_tests_properties(host.listen PROPERTIES RUN_SERIAL TRUE)

@@ -10,11 +10,7 @@ add_test(NAME real_engine.build COMMAND ${PROJECT_SOURCE_DIR}/installer/real-eng
 set_tests_properties(real_engine.build PROPERTIES FIXTURES_SETUP real_engine LABELS real_engine TIMEOUT 3600
   ENVIRONMENT "${MAAM_REAL_ENGINE_ENV}")
 
-# A sanitized plugin plans several times slower.
-set(MAAM_REAL_ENGINE_TIMEOUT 1200)
-if(MAAM_SANITIZE)
-  set(MAAM_REAL_ENGINE_TIMEOUT 3600)
-endif()
+math(EXPR MAAM_REAL_ENGINE_TIMEOUT "1200 * ${MAAM_TEST_TIMEOUT_SCALE}")
 foreach(case cube cylinder overhangs)
   add_test(NAME real_engine.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/real_engine_test.sh ${case} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
