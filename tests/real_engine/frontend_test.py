@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""The test frontend's own checks: when a slice is complete (its header, estimates and layers),
-and when an attempt that was not lost only whole chunks on the way. Needs neither the engine nor python3-arcus."""
+"""The test frontend's own checks: when a slice is complete (its header, estimates, layers and
+end), and when an attempt that was not lost only whole chunks on the way. Needs neither the
+engine nor python3-arcus."""
 import os
 import sys
 import unittest
