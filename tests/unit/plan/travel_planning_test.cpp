@@ -62,14 +62,20 @@ struct Planned {
   double start_z_mm = 0.0;  //!< machine z of the second path's start
 };
 
-Planned plan_with(const WallChecker& checker, bool check_travels = true) {
+//! The two paths on the reference machine with a safe height, `checker` deciding poses and moves.
+template <typename Checker>
+PlanResult plan_two_paths(const Checker& checker, bool check_travels = true) {
   MachineProfile profile = test::reference_machine();
   profile.travel.safe_z_mm = 250.0;
   PlannerSettings settings = PlannerSettings::from_profile(profile);
   settings.validity = &checker;
   settings.motion = &checker;
   settings.check_travels = check_travels;
-  Planned p{plan(two_paths(), profile, settings), 0.0};
+  return plan(two_paths(), profile, settings);
+}
+
+Planned plan_with(const WallChecker& checker, bool check_travels = true) {
+  Planned p{plan_two_paths(checker, check_travels), 0.0};
   p.start_z_mm = p.result.trajectory.paths.back().points.front().axes.linear_mm.z();
   return p;
 }
@@ -147,18 +153,9 @@ bool same(const AxisConfig& a, const AxisConfig& b) {
   return (a.linear_mm - b.linear_mm).norm() < 1e-9 && a.rotary_rad == b.rotary_rad;
 }
 
-PlanResult plan_with(const MoveChecker& checker) {
-  MachineProfile profile = test::reference_machine();
-  profile.travel.safe_z_mm = 250.0;
-  PlannerSettings settings = PlannerSettings::from_profile(profile);
-  settings.validity = &checker;
-  settings.motion = &checker;
-  return plan(two_paths(), profile, settings);
-}
-
 TEST(TravelPlanning, TheFirstArrivalIsCheckedFromItsFirstWrittenPose) {
   const MoveChecker free([](const CandidatePose&, const CandidatePose&) { return false; });
-  const PlanResult p = plan_with(free);
+  const PlanResult p = plan_two_paths(free);
   const CollisionSummary& c = p.summary.collision;
   EXPECT_TRUE(c.first_arrival_checked);
   EXPECT_FALSE(c.first_arrival_colliding);
@@ -176,7 +173,7 @@ TEST(TravelPlanning, AFirstArrivalWhoseApproachCollidesTakesTheHigherLift) {
     const double drop_mm = from.axes.linear_mm.z() - to.axes.linear_mm.z();
     return to.waypoint->id == 0 && drop_mm > 0.0 && drop_mm < 5.0;
   });
-  const PlanResult p = plan_with(low);
+  const PlanResult p = plan_two_paths(low);
   const CollisionSummary& c = p.summary.collision;
   EXPECT_TRUE(c.first_arrival_colliding);
   EXPECT_TRUE(c.first_arrival_rerouted);
@@ -185,7 +182,7 @@ TEST(TravelPlanning, AFirstArrivalWhoseApproachCollidesTakesTheHigherLift) {
   EXPECT_GT(*arrival.lift_mm, 5.0);
   // Every approach into it collides: reported, and the profile's route written.
   const MoveChecker blocked([](const CandidatePose&, const CandidatePose& to) { return to.waypoint->id == 0; });
-  const PlanResult q = plan_with(blocked);
+  const PlanResult q = plan_two_paths(blocked);
   EXPECT_TRUE(q.summary.collision.first_arrival_colliding);
   EXPECT_FALSE(q.summary.collision.first_arrival_rerouted);
   EXPECT_TRUE(q.trajectory.paths.front().arrival.is_default());
@@ -193,7 +190,7 @@ TEST(TravelPlanning, AFirstArrivalWhoseApproachCollidesTakesTheHigherLift) {
 
 TEST(TravelPlanning, TheLiftAfterTheLastPathIsCheckedAgainstTheWholePrint) {
   const MoveChecker free([](const CandidatePose&, const CandidatePose&) { return false; });
-  const PlanResult p = plan_with(free);
+  const PlanResult p = plan_two_paths(free);
   EXPECT_TRUE(p.summary.collision.final_lift_checked);
   EXPECT_FALSE(p.summary.collision.final_lift_colliding);
   const AxisConfig end = p.trajectory.paths.back().points.back().axes;
@@ -204,7 +201,7 @@ TEST(TravelPlanning, TheLiftAfterTheLastPathIsCheckedAgainstTheWholePrint) {
   const MoveChecker above([](const CandidatePose& from, const CandidatePose& to) {
     return from.waypoint->id == 9 && to.waypoint->id == 9 && to.axes.linear_mm.z() > from.axes.linear_mm.z();
   });
-  const PlanResult q = plan_with(above);
+  const PlanResult q = plan_two_paths(above);
   EXPECT_TRUE(q.summary.collision.final_lift_colliding);
 }
 
